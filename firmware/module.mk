@@ -1,0 +1,14 @@
+# firmware/: the controller. FW_CORE_OBJS is everything but main (tests link it).
+FW_CONFIG_SRCS := firmware/config.c
+FW_CORE_SRCS   := $(FW_CONFIG_SRCS) firmware/pid.c firmware/estimator.c firmware/traj.c firmware/law.c \
+                  firmware/ctl.c firmware/telemetry.c
+FW_CONFIG_OBJS  := $(call objs,$(FW_CONFIG_SRCS))
+FW_CONFIG_TOBJS := $(call tobjs,$(FW_CONFIG_SRCS))
+FW_CORE_OBJS    := $(call objs,$(FW_CORE_SRCS))
+FW_CORE_TOBJS   := $(call tobjs,$(FW_CORE_SRCS))
+FW_LIBS         := -lyaml -lm
+
+ALL_BINS += $(BIN)/armctl
+$(BIN)/armctl: $(call objs,firmware/main.c) $(FW_CORE_OBJS) $(HAL_OBJS) $(LCM_OBJS)
+	@mkdir -p $(@D)
+	$(CC) -pthread -o $@ $^ $(PKG_LIBS) $(FW_LIBS)

@@ -1,0 +1,33 @@
+/* Internal to hal/: the bus object shared by the implementations. */
+#ifndef ARMCTL_BUS_IMPL_H
+#define ARMCTL_BUS_IMPL_H
+
+#include "bus.h"
+
+#define BUS_MAX_OPEN 4   /* buses per process (a controller needs one; tests open two) */
+
+struct bus_ops {
+    int  (*recv)(struct bus *b, bus_frame *f, uint64_t deadline_ns);
+    int  (*send)(struct bus *b, const bus_frame *f);
+    void (*close)(struct bus *b);
+};
+
+struct bus {
+    bool in_use;
+    bus_kind kind;
+    const struct bus_ops *ops;
+    char url[ARMCTL_URL_LEN];
+    bus_filter filter;
+    bus_stats stats;
+    int fd;
+    /* udp */
+    struct { uint32_t group_be; uint16_t port; } udp;
+};
+
+/* True when the filter accepts id (an empty filter accepts everything). */
+bool bus_filter_accepts(const bus_filter *flt, uint32_t id);
+
+int bus_udp_open(struct bus *b, const char *spec, char *err, size_t errlen);
+int bus_socketcan_open(struct bus *b, const char *ifname, char *err, size_t errlen);
+
+#endif

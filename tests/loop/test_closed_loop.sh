@@ -1,0 +1,76 @@
+#!/usr/bin/env bash
+# Closed loop on the udp host bus: armsim --lockstep + armctl --clock free track the demo
+# trajectory for 10 s of simulated time. Checks, from the LCM log (lcm-logger, every channel):
+#   - tracking error of the plant's truth within [0.5, 1.5] x the linear-model prediction from
+#     the gains (tests/loop/closed_loop_bound.py explains the bound);
+#   - zero missed feedback, every tick present, each telemetry channel at its rate;
+#   - two runs give the same error to 1e-12 (lockstep is deterministic).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+ROBOT="${ROBOT:-robots/two_link_planar}"
+CFG="$ROBOT/$(basename "$ROBOT").yaml"
+URDF="$ROBOT/$(basename "$ROBOT").urdf"
+OUT=build/test/closed_loop
+mkdir -p "$OUT"
+URL='udpm://239.255.76.67:7667?ttl=0'
+export PYTHONPATH="$PWD/build/gen/python"
+PY=.venv/bin/python
+
+run() {   # $1: log file; $2: bus
+    local log="$1" bus="$2"
+    rm -f "$log"
+    lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$log" & local L=$!
+    build/bin/armsim --config "$CFG" --bus "$bus" --lockstep 2>"$log.armsim" & local S=$!
+    sleep 0.5
+    if ! build/bin/armctl --config "$CFG" --bus "$bus" --clock free --duration 10 --free-max-rate-hz 4000 2>"$log.armctl"; then
+        echo "armctl failed:"; cat "$log.armctl"; kill $S $L; return 1
+    fi
+    cat "$log.armctl"
+    sleep 1                                  # let the logger drain
+    kill -INT $S; wait $S || true
+    kill -INT $L; wait $L || true
+    cat "$log.armsim"
+}
+
+run "$OUT/run1.lcm" udp:239.74.163.2:43113
+pred=$($PY tests/loop/closed_loop_bound.py "$OUT/run1.lcm" "$CFG" "$URDF")
+echo "model: $pred"
+prms=$(sed -E 's/.*predicted_rms_rad=([^ ]+).*/\1/' <<<"$pred")
+pmax=$(sed -E 's/.*predicted_max_rad=([^ ]+).*/\1/' <<<"$pred")
+hi=$($PY -c "print(1.5 * $prms)"); himax=$($PY -c "print(1.5 * $pmax)")
+rep=$(build/bin/armctl-report "$OUT/run1.lcm" --prefix closed-loop --max-rms "$hi" --max-err "$himax" --max-missed 0 \
+      --channels ARMCTL_STATE=1000,ARMSIM_TRUTH=1000,ARMCTL_STATS=9,ARMCTL_STATUS=9 --json --duration 10)
+echo "$rep" | head -1
+json=$(echo "$rep" | tail -1)
+$PY - "$json" "$prms" <<'PYEOF'
+import json, sys
+r = json.loads(sys.argv[1]); prms = float(sys.argv[2])
+fails = []
+if r["rms_err_rad"] < 0.5 * prms:
+    fails.append(f"rms_err_rad {r['rms_err_rad']:.6f} is below half the model's {prms:.6f}: the loop is not the one modelled")
+if r["ticks"] != 10000:
+    fails.append(f"{r['ticks']} ticks, expected 10000")
+if r["channels"].get("ARMCTL_STATE") != 10000:
+    fails.append(f"{r['channels'].get('ARMCTL_STATE')} ARMCTL_STATE messages in the log, expected 10000")
+if r["samples"] < 9900:
+    fails.append(f"only {r['samples']} truth samples matched to ticks")
+if r["frames_malformed"] or r["frames_filtered"]:
+    fails.append(f"frames dropped: malformed={r['frames_malformed']} filtered={r['frames_filtered']}")
+for f in fails:
+    print("closed-loop: FAIL:", f)
+print(f"closed-loop: rms {r['rms_err_rad']:.6f} rad (model {prms:.6f}, bound {1.5 * prms:.6f}), "
+      f"max {r['max_err_rad']:.6f} rad, per joint {['%.6f' % x for x in r['rms_err_rad_per_joint']]}")
+sys.exit(1 if fails else 0)
+PYEOF
+
+# determinism: a second lockstep run on another group gives the same numbers
+run "$OUT/run2.lcm" udp:239.74.163.3:43114 >/dev/null
+r1=$(build/bin/armctl-report "$OUT/run1.lcm" --json | tail -1)
+r2=$(build/bin/armctl-report "$OUT/run2.lcm" --json | tail -1)
+$PY - "$r1" "$r2" <<'PYEOF'
+import json, sys
+a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+d = abs(a["rms_err_rad"] - b["rms_err_rad"]) + abs(a["max_err_rad"] - b["max_err_rad"])
+print(f"closed-loop: determinism: run1 rms {a['rms_err_rad']:.12f}, run2 {b['rms_err_rad']:.12f}")
+sys.exit(0 if d < 1e-12 else 1)
+PYEOF

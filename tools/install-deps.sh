@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Installs what armctl needs and is missing; idempotent (a second run installs nothing).
+#   Debian packages: the build, the plant, LCM and its tools, CAN tools, test tools.
+#   .venv: Python tools (lcm, numpy, python-can, msgpack).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+DEBS=(build-essential pkg-config libeigen3-dev libbullet-dev libcmocka-dev liblcm-dev liblcm-bin
+      liblcm-java libglib2.0-dev liburdfdom-dev libcyaml-dev libmsgpack-dev can-utils
+      default-jdk-headless python3-venv iproute2 util-linux rt-tests)
+PY=(lcm numpy python-can msgpack)
+
+sudo_cmd=()
+if [ "$(id -u)" -ne 0 ]; then sudo_cmd=(sudo); fi
+
+missing=()
+for p in "${DEBS[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+    echo "deps: installing Debian packages: ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    "${sudo_cmd[@]}" apt-get update -qq
+    "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+if [ ! -x .venv/bin/python ]; then
+    echo "deps: creating .venv"
+    python3 -m venv .venv
+fi
+if ! .venv/bin/python -c 'import lcm, numpy, can, msgpack' 2>/dev/null; then
+    echo "deps: installing Python packages into .venv: ${PY[*]}"
+    .venv/bin/pip install -q --disable-pip-version-check "${PY[@]}"
+fi
+.venv/bin/python -c 'import lcm, numpy, can, msgpack' || { echo "deps: .venv is missing a package" >&2; exit 1; }
