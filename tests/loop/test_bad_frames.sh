@@ -1,0 +1,58 @@
+#!/usr/bin/env bash
+# Bad input on the bus never reaches the law. The lockstep closed loop runs twice on a private
+# udp group: once clean, once while python-can injects foreign IDs, wrong-length replies, replies
+# from unknown drives and non-msgpack datagrams. Lockstep is deterministic, so the run with junk
+# must give the same tracking error to 1e-12, zero missed feedback, and counters that account
+# for every injected frame.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+CFG=robots/two_link_planar/two_link_planar.yaml
+OUT=build/test/bad_frames
+mkdir -p "$OUT"
+URL='udpm://239.255.76.67:7667?ttl=0'
+export PYTHONPATH="$PWD/build/gen/python"
+PY=.venv/bin/python
+GROUP=239.74.163.7; PORT=43117; BUS="udp:$GROUP:$PORT"
+
+run() {   # $1 log, $2 inject seconds (0: none)
+    rm -f "$1"
+    lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$1" & local L=$!
+    build/bin/armsim --config "$CFG" --bus "$BUS" --lockstep 2>"$1.armsim" & local S=$!
+    sleep 0.5
+    local J=""
+    if [ "$2" != 0 ]; then $PY tests/loop/inject_junk.py "$GROUP" "$PORT" "$2" >"$1.inject" & J=$!; fi
+    build/bin/armctl --config "$CFG" --bus "$BUS" --clock free --duration 6 --free-max-rate-hz 1000 2>"$1.armctl"
+    [ -n "$J" ] && wait "$J"
+    sleep 1
+    kill -INT $S $L; wait $S $L || true
+    cat "$1.armctl"
+}
+run "$OUT/clean.lcm" 0
+run "$OUT/junk.lcm" 5
+cat "$OUT/junk.lcm.inject" "$OUT/junk.lcm.armsim"
+a=$(build/bin/armctl-report "$OUT/clean.lcm" --json | tail -1)
+b=$(build/bin/armctl-report "$OUT/junk.lcm" --json | tail -1)
+$PY - "$a" "$b" "$(cat "$OUT/junk.lcm.inject")" "$(cat "$OUT/junk.lcm.armsim")" <<'PYEOF'
+import json, re, sys
+a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+inj = dict((k, int(v)) for k, v in re.findall(r"(\w+)=(\d+)", sys.argv[3]))
+fails = []
+if abs(a["rms_err_rad"] - b["rms_err_rad"]) > 1e-12 or abs(a["max_err_rad"] - b["max_err_rad"]) > 1e-12:
+    fails.append(f"tracking changed under junk: rms {a['rms_err_rad']:.12f} -> {b['rms_err_rad']:.12f}")
+if b["missed_feedback"] != 0:
+    fails.append(f"missed_feedback {b['missed_feedback']} under junk")
+# the controller's filter sees foreign IDs (udp has no kernel filter) and unknown drives
+want_filtered = inj["foreign"] + inj["unknown_drive"]
+want_malformed = inj["wrong_len"] + inj["garbage"]
+if b["frames_filtered"] != want_filtered:
+    fails.append(f"frames_filtered {b['frames_filtered']}, injected {want_filtered} (foreign + unknown drive)")
+if b["frames_malformed"] != want_malformed:
+    fails.append(f"frames_malformed {b['frames_malformed']}, injected {want_malformed} (wrong length + garbage)")
+if a["frames_filtered"] or a["frames_malformed"]:
+    fails.append("the clean run counted dropped frames")
+print(f"bad-frames: injected {inj}; controller dropped filtered={b['frames_filtered']} malformed={b['frames_malformed']}; "
+      f"rms clean {a['rms_err_rad']:.9f} junk {b['rms_err_rad']:.9f}")
+for f in fails:
+    print("bad-frames: FAIL:", f)
+sys.exit(1 if fails else 0)
+PYEOF
