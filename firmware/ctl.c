@@ -247,7 +247,8 @@ void ctl_tick(ctl *c, uint64_t t_sched_ns, uint64_t t_wake_ns)
         : t_wake_ns + (uint64_t)cfg->feedback_timeout_us * 1000ull;
     collect(c, deadline);
     const uint64_t t_fb = bus_now_ns();
-    c->win.wait_sum_us += (double)(t_fb - t0) * 1e-3;
+    c->last_wait_ns = t_fb - t0;
+    c->win.wait_sum_us += (double)c->last_wait_ns * 1e-3;
 
     for (size_t j = 0; j < c->n; j++) {
         if (c->fresh[j]) {
@@ -371,7 +372,8 @@ int64_t ctl_run(ctl *c, int64_t max_ticks)
 
         /* timing of this tick */
         const double lat_us = (double)(t_wake - t_sched) * 1e-3;
-        const double comp_us = (double)(t_done - t_wake) * 1e-3;
+        /* compute: the tick's own work, without the wait for this cycle's replies */
+        const double comp_us = (double)(t_done - t_wake - c->last_wait_ns) * 1e-3;
         ctl_stats_rec *w = &c->win;
         w->window_ticks++;
         w->lat_sum_us += lat_us;

@@ -127,6 +127,7 @@ typedef struct ctl {
     /* current stats window */
     ctl_stats_rec win;
     uint64_t win_start_ns, last_wake_ns;
+    uint64_t last_wait_ns;              /* this tick's wait for feedback */
 
     spsc samples, events, stats, cmds;
     ctl_sample    sample_buf[CTL_SAMPLE_RING];

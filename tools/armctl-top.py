@@ -33,6 +33,9 @@ class View:
 
     def on_state(self, ch, data):
         self.state = joint_state_t.decode(data)
+        # lcm-gen's Python decodes boolean arrays as one-shot map objects
+        self.state.saturated = list(self.state.saturated)
+        self.state.feedback_fresh = list(self.state.feedback_fresh)
         self.n_state += 1
         if self.state.ctl_state == 2:
             for j in range(self.state.n):
