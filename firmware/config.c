@@ -213,6 +213,7 @@ static void cy_log_fn(cyaml_log_t level, void *ctx, const char *fmt, va_list arg
 }
 
 static unsigned yaml_line_of(const char *file, const char *want);
+static unsigned yaml_problem_line(const char *file);
 
 /* "file:line: field.path: message" from the captured log */
 static void cy_format(const cy_log *L, const char *path, const char *fallback, char *err, size_t errlen)
@@ -237,6 +238,10 @@ static void cy_format(const cy_log *L, const char *path, const char *fallback, c
         strncat(field, missing, sizeof field - strlen(field) - 1);
     }
     unsigned line = L->n_bt > first ? L->bt[first].line : (L->n_bt ? L->bt[0].line : 0);
+    if (strncmp(msg, "libyaml: ", 9) == 0) {        /* a parse error: libyaml knows where */
+        const unsigned pl = yaml_problem_line(path);
+        if (pl) line = pl;
+    }
     const char *uk = "Unexpected key: ";
     if (strncmp(msg, uk, strlen(uk)) == 0) {        /* name the key itself, at its own line */
         if (field[0]) strncat(field, ".", sizeof field - strlen(field) - 1);
@@ -316,6 +321,27 @@ static unsigned yaml_line_of(const char *file, const char *want)
     yaml_parser_delete(&p);
     fclose(fp);
     return found;
+}
+
+/* line of libyaml's own parse error (its problem mark), 0 when the file parses */
+static unsigned yaml_problem_line(const char *file)
+{
+    FILE *fp = fopen(file, "rb");
+    if (!fp) return 0;
+    yaml_parser_t p;
+    if (!yaml_parser_initialize(&p)) { fclose(fp); return 0; }
+    yaml_parser_set_input_file(&p, fp);
+    unsigned line = 0;
+    for (;;) {
+        yaml_event_t ev;
+        if (!yaml_parser_parse(&p, &ev)) { line = (unsigned)p.problem_mark.line + 1; break; }
+        const bool end = ev.type == YAML_STREAM_END_EVENT;
+        yaml_event_delete(&ev);
+        if (end) break;
+    }
+    yaml_parser_delete(&p);
+    fclose(fp);
+    return line;
 }
 
 /* ---- validation with positions ---- */

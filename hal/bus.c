@@ -14,9 +14,10 @@ uint64_t bus_now_ns(void)
     return (uint64_t)ts.tv_sec * 1000000000ull + (uint64_t)ts.tv_nsec;
 }
 
-bool bus_filter_accepts(const bus_filter *flt, uint32_t id)
+bool bus_filter_accepts(const bus_filter *flt, uint32_t id, bool extended)
 {
     if (flt->n_ids == 0) return true;
+    if (extended != (id > 0x7FF)) return false;     /* the frame format is part of the ID */
     for (size_t i = 0; i < flt->n_ids; i++) {
         if (flt->ids[i] == id) return true;
     }

@@ -24,8 +24,10 @@ struct bus {
     struct { uint32_t group_be; uint16_t port; } udp;
 };
 
-/* True when the filter accepts id (an empty filter accepts everything). */
-bool bus_filter_accepts(const bus_filter *flt, uint32_t id);
+/* True when the filter accepts the frame: an empty filter accepts everything; otherwise id must
+ * be listed, and a listed ID above 0x7FF names an extended frame, one up to 0x7FF a standard
+ * frame (as the kernel filter of bus_socketcan.c, which sets CAN_EFF_FLAG in the mask). */
+bool bus_filter_accepts(const bus_filter *flt, uint32_t id, bool extended);
 
 int bus_udp_open(struct bus *b, const char *spec, char *err, size_t errlen);
 int bus_socketcan_open(struct bus *b, const char *ifname, char *err, size_t errlen);

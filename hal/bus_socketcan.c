@@ -77,7 +77,7 @@ static int sc_recv(struct bus *b, bus_frame *f, uint64_t deadline_ns)
         f->len = cf.len;
         memcpy(f->data, cf.data, cf.len);
         /* the kernel filter already did this; kept for frames from before setsockopt */
-        if (!bus_filter_accepts(&b->filter, f->id)) { b->stats.rx_filtered++; continue; }
+        if (!bus_filter_accepts(&b->filter, f->id, f->extended)) { b->stats.rx_filtered++; continue; }
         f->t_rx_ns = t_ns ? t_ns : bus_now_ns();
         b->stats.rx_frames++;
         return 1;

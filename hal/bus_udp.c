@@ -60,7 +60,7 @@ static int udp_recv(struct bus *b, bus_frame *f, uint64_t deadline_ns)
             continue;
         }
         if (f->error) { b->stats.rx_error_frames++; continue; }
-        if (!bus_filter_accepts(&b->filter, f->id)) { b->stats.rx_filtered++; continue; }
+        if (!bus_filter_accepts(&b->filter, f->id, f->extended)) { b->stats.rx_filtered++; continue; }
         f->t_rx_ns = bus_now_ns();
         b->stats.rx_frames++;
         return 1;

@@ -179,7 +179,7 @@ int udpcan_decode(const uint8_t *buf, size_t len, bus_frame *f, double *timestam
             else if (v.k == V_INT) *timestamp_s = (double)v.i;
             else { *why = "timestamp is not a number"; return -1; }
         } else if (key_is(&k, "dlc")) {
-            if (v.k != V_INT) { *why = "dlc is not an integer"; return -1; }
+            if (v.k != V_INT || v.i < 0) { *why = "dlc is not a non-negative integer"; return -1; }
             dlc = v.i;
         } else if (key_is(&k, "is_extended_id") || key_is(&k, "is_remote_frame") ||
                    key_is(&k, "is_error_frame") || key_is(&k, "is_fd") ||

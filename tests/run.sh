@@ -32,7 +32,7 @@ if [ "$what" = all ] || [ "$what" = unit ]; then
     if [ ${#bins[@]} -eq 0 ]; then echo "tests: no unit test binaries in build/test/bin (run make test)"; exit 1; fi
     for b in "${bins[@]}"; do run_one "$(basename "$b")" "$b"; done
     # CMocka's own per-test counts, for the record
-    grep -h -E '^\[  (PASSED|FAILED)  \]' build/test/logs/test_*.log | awk '{s[$2]+=$3} END {for (k in s) printf "cmocka: %d tests %s\n", s[k], tolower(k)}'
+    grep -h -E '^\[  (PASSED|FAILED)  \]' build/test/logs/test_*.log | awk '{s[$2]+=$4} END {for (k in s) printf "cmocka: %d tests %s\n", s[k], tolower(k)}'
 fi
 if [ "$what" = all ] || [ "$what" = closed-loop ]; then
     for t in tests/loop/test_*.sh; do run_one "$(basename "$t" .sh)" "$t"; done
