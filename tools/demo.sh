@@ -35,7 +35,10 @@ trap cleanup EXIT
 
 echo "demo: robot $ROBOT, bus $bus, ${SECS} s, log $log"
 lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$log" & pids+=($!)
-build/bin/armsim --config "$CFG" --bus "$bus" 2>build/logs/demo-armsim.log & sim=$!; pids+=($sim)
+# the plant stands in for drive hardware, which answers in microseconds: as root it gets a
+# SCHED_FIFO priority below the controller's, so the OS does not make it late
+rt=(); [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null && rt=(chrt -f 70)
+"${rt[@]}" build/bin/armsim --config "$CFG" --bus "$bus" 2>build/logs/demo-armsim.log & sim=$!; pids+=($sim)
 sleep 0.5
 kill -0 "$sim" 2>/dev/null || { echo "demo: armsim did not start:" >&2; cat build/logs/demo-armsim.log >&2; exit 1; }
 build/bin/armctl-top --lcm "$URL" --period 1 --duration "$((SECS + 5))" & top=$!; pids+=($top)

@@ -18,7 +18,7 @@ cyclictest -m -p 80 -i 1000 -l "$N" -q -h 2000 >"$OUT/cyclictest.txt" 2>&1 || { 
 
 rm -f "$OUT/loop.lcm"
 lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$OUT/loop.lcm" & L=$!
-build/bin/armsim --config "$CFG" 2>"$OUT/armsim.log" & P=$!
+chrt -f 70 build/bin/armsim --config "$CFG" 2>"$OUT/armsim.log" & P=$!
 sleep 0.5
 build/bin/armctl --config "$CFG" --duration "$S" 2>"$OUT/armctl.log"
 sleep 0.5; kill -INT $P $L; wait $P $L 2>/dev/null || true
