@@ -7,7 +7,8 @@ cd "$(dirname "$0")/.."
 
 DEBS=(build-essential pkg-config libeigen3-dev libbullet-dev libcmocka-dev liblcm-dev liblcm-bin
       liblcm-java libjchart2d-java libglib2.0-dev liburdfdom-dev libcyaml-dev libmsgpack-dev can-utils
-      default-jdk-headless python3-venv iproute2 util-linux rt-tests)
+      default-jdk-headless python3-venv iproute2 util-linux rt-tests
+      qemu-system-x86 busybox-static cpio)
 PY=(lcm numpy python-can msgpack)
 
 sudo_cmd=()
