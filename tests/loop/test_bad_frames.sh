@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Bad input on the bus never reaches the law. The lockstep closed loop runs twice on a private
 # udp group: once clean, once while python-can injects foreign IDs, wrong-length replies, replies
-# from unknown drives and non-msgpack datagrams. Lockstep is deterministic, so the run with junk
-# must give the same tracking error to 1e-12, zero missed feedback, and counters that account
-# for every injected frame.
+# from unknown drives and non-msgpack datagrams. Lockstep is deterministic, so with junk the
+# plant must move exactly as without (every logged step identical), with zero missed feedback
+# and counters that account for every injected frame.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 CFG=robots/two_link_planar/two_link_planar.yaml
@@ -32,13 +32,20 @@ run "$OUT/junk.lcm" 5
 cat "$OUT/junk.lcm.inject" "$OUT/junk.lcm.armsim"
 a=$(build/bin/armctl-report "$OUT/clean.lcm" --json | tail -1)
 b=$(build/bin/armctl-report "$OUT/junk.lcm" --json | tail -1)
-$PY - "$a" "$b" "$(cat "$OUT/junk.lcm.inject")" "$(cat "$OUT/junk.lcm.armsim")" <<'PYEOF'
+$PY - "$a" "$b" "$(cat "$OUT/junk.lcm.inject")" "$(cat "$OUT/junk.lcm.armsim")" "$OUT/clean.lcm" "$OUT/junk.lcm" <<'PYEOF'
 import json, re, sys
 a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
 inj = dict((k, int(v)) for k, v in re.findall(r"(\w+)=(\d+)", sys.argv[3]))
 fails = []
-if abs(a["rms_err_rad"] - b["rms_err_rad"]) > 1e-12 or abs(a["max_err_rad"] - b["max_err_rad"]) > 1e-12:
-    fails.append(f"tracking changed under junk: rms {a['rms_err_rad']:.12f} -> {b['rms_err_rad']:.12f}")
+import lcm
+from armctl import sim_truth_t
+def truth(path):
+    return {m.step: m.q_rad for m in (sim_truth_t.decode(e.data) for e in lcm.EventLog(path, "r") if e.channel == "ARMSIM_TRUTH")}
+ta, tb = truth(sys.argv[5]), truth(sys.argv[6])
+common = sorted(set(ta) & set(tb))
+dq = max((abs(x - y) for k in common for x, y in zip(ta[k], tb[k])), default=float("inf"))
+if len(common) < 5900 or dq > 1e-12:
+    fails.append(f"the plant moved differently under junk: max |q_clean - q_junk| = {dq:.3g} rad over {len(common)} steps")
 if b["missed_feedback"] != 0:
     fails.append(f"missed_feedback {b['missed_feedback']} under junk")
 # the controller's filter sees foreign IDs (udp has no kernel filter) and unknown drives
@@ -51,7 +58,8 @@ if b["frames_malformed"] != want_malformed:
 if a["frames_filtered"] or a["frames_malformed"]:
     fails.append("the clean run counted dropped frames")
 print(f"bad-frames: injected {inj}; controller dropped filtered={b['frames_filtered']} malformed={b['frames_malformed']}; "
-      f"rms clean {a['rms_err_rad']:.9f} junk {b['rms_err_rad']:.9f}")
+      f"rms clean {a['rms_err_rad']:.9f} junk {b['rms_err_rad']:.9f}; plant identical step by step: "
+      f"max |dq| = {dq:.3g} rad over {len(common)} steps")
 for f in fails:
     print("bad-frames: FAIL:", f)
 sys.exit(1 if fails else 0)

@@ -63,14 +63,18 @@ print(f"closed-loop: rms {r['rms_err_rad']:.6f} rad (model {prms:.6f}, bound {1.
 sys.exit(1 if fails else 0)
 PYEOF
 
-# determinism: a second lockstep run on another group gives the same numbers
+# determinism: a second lockstep run on another group gives the same plant trajectory, step by
+# step (compared on the steps both logs hold: lcm-logger may drop a message under load)
 run "$OUT/run2.lcm" udp:239.74.163.3:43114 >/dev/null
-r1=$(build/bin/armctl-report "$OUT/run1.lcm" --json | tail -1)
-r2=$(build/bin/armctl-report "$OUT/run2.lcm" --json | tail -1)
-$PY - "$r1" "$r2" <<'PYEOF'
-import json, sys
-a, b = json.loads(sys.argv[1]), json.loads(sys.argv[2])
-d = abs(a["rms_err_rad"] - b["rms_err_rad"]) + abs(a["max_err_rad"] - b["max_err_rad"])
-print(f"closed-loop: determinism: run1 rms {a['rms_err_rad']:.12f}, run2 {b['rms_err_rad']:.12f}")
-sys.exit(0 if d < 1e-12 else 1)
+$PY - "$OUT/run1.lcm" "$OUT/run2.lcm" <<'PYEOF'
+import sys
+import lcm
+from armctl import sim_truth_t
+def truth(path):
+    return {m.step: m.q_rad for m in (sim_truth_t.decode(e.data) for e in lcm.EventLog(path, "r") if e.channel == "ARMSIM_TRUTH")}
+a, b = truth(sys.argv[1]), truth(sys.argv[2])
+common = sorted(set(a) & set(b))
+d = max((abs(x - y) for k in common for x, y in zip(a[k], b[k])), default=float("inf"))
+print(f"closed-loop: determinism: {len(common)} steps in both runs, max |q1 - q2| = {d:.3g} rad")
+sys.exit(0 if len(common) >= 9900 and d < 1e-12 else 1)
 PYEOF
