@@ -39,9 +39,10 @@ TEST_BINS :=
 
 include lcmtypes/module.mk
 include hal/module.mk
+include firmware/model/module.mk
 include firmware/module.mk
-# further modules (firmware/model, sim, tools, tests, tests/hil, bench ...) add themselves here
-include $(sort $(filter-out lcmtypes/module.mk hal/module.mk firmware/module.mk,$(wildcard */module.mk */*/module.mk)))
+# further modules (sim, tools, tests, tests/hil, bench ...) add themselves here
+include $(sort $(filter-out lcmtypes/module.mk hal/module.mk firmware/model/module.mk firmware/module.mk,$(wildcard */module.mk */*/module.mk)))
 
 $(OBJ)/%.o: %.c | $(LCM_C_HDRS)
 	@mkdir -p $(@D)

@@ -62,10 +62,14 @@ typedef struct {
     double kaw_1_s;
 } y_pid;
 typedef struct {
+    double gear_ratio, rotor_inertia_kg_m2;
+} y_motor;
+typedef struct {
     char name[ARMCTL_NAME_LEN];
     double q_min_rad, q_max_rad, tau_max_Nm;
     y_drive drive;
     y_pid pid;
+    y_motor motor;
 } y_joint;
 typedef struct {
     y_robot robot;
@@ -150,6 +154,11 @@ static const cyaml_schema_field_t pid_f[] = {
     CYAML_FIELD_FLOAT("kaw_1_s", STRICT, y_pid, kaw_1_s),
     CYAML_FIELD_END
 };
+static const cyaml_schema_field_t motor_f[] = {
+    CYAML_FIELD_FLOAT("gear_ratio", STRICT, y_motor, gear_ratio),
+    CYAML_FIELD_FLOAT("rotor_inertia_kg_m2", STRICT, y_motor, rotor_inertia_kg_m2),
+    CYAML_FIELD_END
+};
 static const cyaml_schema_field_t joint_f[] = {
     CYAML_FIELD_STRING("name", REQ, y_joint, name, 1),
     CYAML_FIELD_FLOAT("q_min_rad", STRICT, y_joint, q_min_rad),
@@ -157,6 +166,8 @@ static const cyaml_schema_field_t joint_f[] = {
     CYAML_FIELD_FLOAT("tau_max_Nm", STRICT, y_joint, tau_max_Nm),
     CYAML_FIELD_MAPPING("drive", REQ, y_joint, drive, drive_f),
     CYAML_FIELD_MAPPING("pid", REQ, y_joint, pid, pid_f),
+    /* the one optional block: direct drive (gear 1, no rotor inertia) when absent */
+    CYAML_FIELD_MAPPING("motor", CYAML_FLAG_OPTIONAL, y_joint, motor, motor_f),
     CYAML_FIELD_END
 };
 static const cyaml_schema_value_t joint_entry = { CYAML_VALUE_MAPPING(REQ, y_joint, joint_f) };
@@ -493,6 +504,13 @@ static int convert(const y_config *y, armctl_config *c, vctx *v)
         snprintf(f, sizeof f, "joints[%zu].pid.i_limit_Nm", j);
         if (p->i_limit_Nm > yj->tau_max_Nm) verr(v, f, "%g exceeds tau_max_Nm %g", p->i_limit_Nm, yj->tau_max_Nm);
         cj->pid = (joint_pid_cfg){ p->kp, p->ki, p->kd, p->i_limit_Nm, (antiwindup_kind)p->antiwindup, p->kaw_1_s };
+        const bool has_motor = yj->motor.gear_ratio != 0.0 || yj->motor.rotor_inertia_kg_m2 != 0.0;
+        snprintf(f, sizeof f, "joints[%zu].motor.gear_ratio", j);
+        if (has_motor) need_range(v, f, yj->motor.gear_ratio, 1e-3, 1e4);
+        snprintf(f, sizeof f, "joints[%zu].motor.rotor_inertia_kg_m2", j);
+        need_range(v, f, yj->motor.rotor_inertia_kg_m2, 0.0, 100.0);
+        cj->gear_ratio = has_motor ? yj->motor.gear_ratio : 1.0;
+        cj->rotor_inertia_kg_m2 = yj->motor.rotor_inertia_kg_m2;
         snprintf(f, sizeof f, "joints[%zu].pid.kaw_1_s", j);
         if (cj->pid.antiwindup == ANTIWINDUP_BACK_CALCULATION && p->ki > 0.0 && p->kaw_1_s <= 0.0)
             verr(v, f, "back_calculation needs kaw_1_s > 0");

@@ -37,6 +37,8 @@ typedef struct {
     double tau_max_Nm;                    /* controller saturation (<= drive t_max) */
     joint_drive_cfg drive;
     joint_pid_cfg pid;
+    double gear_ratio;                    /* motor turns per joint turn (optional motor block; 1) */
+    double rotor_inertia_kg_m2;           /* motor-side rotor inertia (optional; 0) */
 } joint_cfg;
 
 typedef struct {

@@ -11,6 +11,7 @@
 #include "bus.h"
 #include "config.h"
 #include "ctl.h"
+#include "robot_model.h"
 #include "rt.h"
 #include "telemetry.h"
 
@@ -118,6 +119,10 @@ int main(int argc, char **argv)
         fprintf(stderr, "armctl: --lcm '%s': must set ttl=0 so telemetry stays on this host\n", o.lcm);
         return 2;
     }
+    /* the model of the robot: checks that the URDF has the config's joints, in a chain that
+     * makes sense, before a drive is touched (the model-based laws will evaluate it) */
+    model *mdl = robot_model_build(&g_cfg, err, sizeof err);
+    if (!mdl) { fprintf(stderr, "armctl: %s\n", err); return 2; }
     const char *bus_url_s = o.bus ? o.bus : g_cfg.bus_url;
 
     /* the filter: exactly the drives' reply IDs */
@@ -202,5 +207,6 @@ int main(int argc, char **argv)
             (unsigned long long)(bs->rx_malformed + (uint64_t)g_ctl.bad_frames),
             sig ? (sig == SIGINT ? "SIGINT" : "SIGTERM") : "duration");
     bus_close(b);
+    model_free(mdl);
     return 0;
 }

@@ -562,11 +562,13 @@ model *build(const std::string &xml, const model_extras *ex, char *err, size_t e
             if (ex && ex->n_joints > 0) {
                 const model_joint_extra &je = ex->joint[k];
                 const double G = je.gear_ratio == 0.0 ? 1.0 : je.gear_ratio;
-                if (!(je.rotor_inertia_kg_m2 >= 0) || !(je.viscous_Nm_s_rad >= 0) || !(je.coulomb_Nm >= 0))
+                /* friction NaN: keep the URDF's <dynamics> value */
+                if (!(je.rotor_inertia_kg_m2 >= 0) || !(std::isnan(je.viscous_Nm_s_rad) || je.viscous_Nm_s_rad >= 0) ||
+                    !(std::isnan(je.coulomb_Nm) || je.coulomb_Nm >= 0))
                     fail("joint '%s': rotor inertia and friction must be non-negative", m->b[k].name);
                 m->b[k].armature = G * G * je.rotor_inertia_kg_m2;
-                m->b[k].fv = je.viscous_Nm_s_rad;
-                m->b[k].fc = je.coulomb_Nm;
+                if (!std::isnan(je.viscous_Nm_s_rad)) m->b[k].fv = je.viscous_Nm_s_rad;
+                if (!std::isnan(je.coulomb_Nm)) m->b[k].fc = je.coulomb_Nm;
             }
         }
         m->nframes = (int)bld.frames.size();

@@ -41,8 +41,8 @@ typedef struct {
     char   name[ARMCTL_NAME_LEN];     /* URDF joint name */
     double gear_ratio;                /* motor turns per joint turn (0 or 1: direct drive) */
     double rotor_inertia_kg_m2;       /* rotor inertia on the motor side [kg m^2] (or kg) */
-    double viscous_Nm_s_rad;          /* Fv: viscous friction, joint side [Nm s/rad] or [N s/m] */
-    double coulomb_Nm;                /* Fc: Coulomb friction, joint side [Nm] or [N] */
+    double viscous_Nm_s_rad;          /* Fv: viscous friction, joint side [Nm s/rad] or [N s/m]; NaN: the URDF's damping */
+    double coulomb_Nm;                /* Fc: Coulomb friction, joint side [Nm] or [N]; NaN: the URDF's friction */
 } model_joint_extra;
 
 typedef struct {

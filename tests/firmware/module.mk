@@ -30,3 +30,10 @@ $(B)/test/bin/test_rt_path: $(call tobjs,tests/firmware/test_rt_path.c) $(FW_COR
 	$(CC) $(SAN) -pthread -o $@ $^ $(PKG_LIBS) $(FW_LIBS) -lcmocka -lm $(TESTS_FW_RT_WRAPS)
 
 TEST_BINS += $(addprefix $(B)/test/bin/,$(TESTS_FW))
+
+# firmware/robot_model.c: config + URDF -> the model (C++: link with $(CXX))
+MOD_CFLAGS_tests/firmware += -Ifirmware/model
+$(B)/test/bin/test_robot_model: $(call tobjs,tests/firmware/test_robot_model.c firmware/robot_model.c) $(FW_CONFIG_TOBJS) $(MODEL_TOBJS)
+	@mkdir -p $(@D)
+	$(CXX) $(SAN) -o $@ $^ $(PKG_LIBS) $(MODEL_LIBS) $(FW_LIBS) -lcmocka -lm
+TEST_BINS += $(B)/test/bin/test_robot_model
