@@ -22,8 +22,14 @@ WARN   := -Wall -Wextra -Wpedantic -Werror
 CPPFLAGS_ALL := -D_GNU_SOURCE -Ihal -Ifirmware -I$(GEN)/c
 CFLAGS_ALL   := -std=c11 $(WARN) -Wdouble-promotion -O2 -g -pthread
 CXXFLAGS_ALL := -std=c++17 $(WARN) -O2 -g -pthread
-PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS_C) 2>/dev/null)
-PKG_LIBS   = $(shell pkg-config --libs $(PKGS_C) 2>/dev/null)
+PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS_C) 2>/dev/null || echo PKG_CONFIG_FAILED)
+PKG_LIBS   = $(shell pkg-config --libs $(PKGS_C) 2>/dev/null || echo PKG_CONFIG_FAILED)
+# a missing .pc would silently drop every flag: say which package is missing instead
+ifneq ($(filter deps clean,$(MAKECMDGOALS)),$(MAKECMDGOALS))
+ifneq ($(shell pkg-config --exists $(PKGS_C) 2>/dev/null && echo ok),ok)
+$(warning pkg-config cannot find one of: $(PKGS_C) (run make deps); the build will fail)
+endif
+endif
 SAN    := -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all
 
 ROBOT ?= robots/two_link_planar

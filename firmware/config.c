@@ -24,6 +24,7 @@ typedef struct {
     char url[ARMCTL_URL_LEN];
     unsigned feedback_timeout_us;
     unsigned free_feedback_timeout_ms;
+    unsigned max_missed_ticks;
 } y_bus;
 typedef struct {
     unsigned rate_hz;
@@ -95,6 +96,7 @@ static const cyaml_schema_field_t bus_f[] = {
     CYAML_FIELD_STRING("url", REQ, y_bus, url, 1),
     CYAML_FIELD_UINT("feedback_timeout_us", REQ, y_bus, feedback_timeout_us),
     CYAML_FIELD_UINT("free_feedback_timeout_ms", REQ, y_bus, free_feedback_timeout_ms),
+    CYAML_FIELD_UINT("max_missed_ticks", REQ, y_bus, max_missed_ticks),
     CYAML_FIELD_END
 };
 static const cyaml_strval_t clock_names[] = {
@@ -414,6 +416,8 @@ static int convert(const y_config *y, armctl_config *c, vctx *v)
     c->feedback_timeout_us = y->bus.feedback_timeout_us;
     need_range(v, "bus.free_feedback_timeout_ms", y->bus.free_feedback_timeout_ms, 1, 60000);
     c->free_feedback_timeout_ms = y->bus.free_feedback_timeout_ms;
+    need_range(v, "bus.max_missed_ticks", y->bus.max_missed_ticks, 1, 1000);
+    c->max_missed_ticks = y->bus.max_missed_ticks;
     c->clock = (clock_mode)y->loop.clock;
     need_range(v, "loop.rt_priority", y->loop.rt_priority, 0, 99);
     c->rt_priority = y->loop.rt_priority;
@@ -423,7 +427,7 @@ static int convert(const y_config *y, armctl_config *c, vctx *v)
     if (strncmp(y->telemetry.lcm_url, "udpm://", 7) != 0 && strncmp(y->telemetry.lcm_url, "memq://", 7) != 0 &&
         strncmp(y->telemetry.lcm_url, "file://", 7) != 0)
         verr(v, "telemetry.lcm_url", "'%s' is not an LCM URL (udpm://, memq://, file://)", y->telemetry.lcm_url);
-    if (strncmp(y->telemetry.lcm_url, "udpm://", 7) == 0 && strstr(y->telemetry.lcm_url, "ttl=0") == NULL)
+    if (!lcm_url_is_local(y->telemetry.lcm_url))
         verr(v, "telemetry.lcm_url", "'%s' must set ttl=0 so telemetry stays on this host", y->telemetry.lcm_url);
     snprintf(c->lcm_url, sizeof c->lcm_url, "%s", y->telemetry.lcm_url);
     need_range(v, "telemetry.state_decimation", y->telemetry.state_decimation, 1, 100000);
@@ -482,6 +486,13 @@ static int convert(const y_config *y, armctl_config *c, vctx *v)
                 verr(v, f, "command and reply IDs overlap with joint '%s'", c->joints[k].name);
             }
         }
+        for (size_t k = 0; k < j; k++) {
+            if (c->joints[k].drive.reply_id == d->reply_id && (c->joints[k].drive.can_id & 0xFF) == (d->can_id & 0xFF)) {
+                snprintf(f, sizeof f, "joints[%zu].drive.can_id", j);
+                verr(v, f, "replies of this drive and of joint '%s' look the same (reply ID 0x%03x, drive byte 0x%02x)",
+                     c->joints[k].name, d->reply_id, d->can_id & 0xFF);
+            }
+        }
         if (d->can_id == d->reply_id) {
             snprintf(f, sizeof f, "joints[%zu].drive.reply_id", j);
             verr(v, f, "reply ID equals the command ID 0x%03x", d->can_id);
@@ -516,7 +527,8 @@ static int convert(const y_config *y, armctl_config *c, vctx *v)
             verr(v, f, "back_calculation needs kaw_1_s > 0");
     }
 
-    need_range(v, "trajectory.start_delay_s", y->trajectory.start_delay_s, 0.0, 3600.0);
+    /* > 0: the first segment always starts from the measured pose, never a step to waypoint 0 */
+    need_range(v, "trajectory.start_delay_s", y->trajectory.start_delay_s, 0.01, 3600.0);
     c->traj_start_delay_s = y->trajectory.start_delay_s;
     c->n_waypoints = y->trajectory.n_waypoints;
     for (size_t w = 0; w < y->trajectory.n_waypoints; w++) {
@@ -529,6 +541,17 @@ static int convert(const y_config *y, armctl_config *c, vctx *v)
         if (w > 0 && !(yw->t_s > y->trajectory.waypoints[w - 1].t_s))
             verr(v, f, "%g must be later than the previous waypoint (%g)", yw->t_s, y->trajectory.waypoints[w - 1].t_s);
         c->waypoints[w].t_s = yw->t_s;
+        /* a rest-to-rest quintic peaks at 1.875 |dq| / T; via-point velocities add to it, so
+         * ask for half the drive's range */
+        for (size_t j = 0; w > 0 && j < yw->n_q && j < y->n_joints; j++) {
+            const double T = yw->t_s - y->trajectory.waypoints[w - 1].t_s;
+            const double vpk = T > 0 ? 1.875 * fabs(yw->q_rad[j] - y->trajectory.waypoints[w - 1].q_rad[j]) / T : 0.0;
+            if (vpk > 0.5 * y->joints[j].drive.v_max_rad_s) {
+                snprintf(f, sizeof f, "trajectory.waypoints[%zu].t_s", w);
+                verr(v, f, "joint '%s' would peak at %.3g rad/s, above half its drive's v_max_rad_s %g",
+                     y->joints[j].name, vpk, y->joints[j].drive.v_max_rad_s);
+            }
+        }
         for (size_t j = 0; j < yw->n_q && j < y->n_joints; j++) {
             snprintf(f, sizeof f, "trajectory.waypoints[%zu].q_rad[%zu]", w, j);
             need_range(v, f, yw->q_rad[j], y->joints[j].q_min_rad, y->joints[j].q_max_rad);
@@ -565,6 +588,20 @@ int config_load(const char *path, armctl_config *out, char *err, size_t errlen)
     int rc = convert(y, out, &v);
     cyaml_free(&cy, &top_schema, y, 0);
     return rc;
+}
+
+bool lcm_url_is_local(const char *url)
+{
+    if (strncmp(url, "memq://", 7) == 0 || strncmp(url, "file://", 7) == 0) return true;
+    if (strncmp(url, "udpm://", 7) != 0) return false;
+    const char *q = strchr(url, '?');
+    for (const char *p = q; p != NULL; p = strchr(p + 1, '&')) {
+        if (strncmp(p + 1, "ttl=", 4) == 0) {
+            const char *v = p + 5;
+            return v[0] == '0' && (v[1] == '\0' || v[1] == '&');
+        }
+    }
+    return false;
 }
 
 int config_joint_by_reply(const armctl_config *c, uint32_t reply_id, uint8_t drive_id)

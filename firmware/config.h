@@ -18,7 +18,8 @@ typedef enum { CLOCK_MODE_REALTIME = 0, CLOCK_MODE_FREE = 1 } clock_mode;
 typedef struct {
     double kp_Nm_rad;          /* proportional gain */
     double ki_Nm_rad_s;        /* integral gain [Nm/(rad s)] */
-    double kd_Nm_s_rad;        /* derivative gain (on measurement) */
+    double kd_Nm_s_rad;        /* derivative gain, on the error rate qd_des - qd_est (the quintic's
+                                  qd_des is continuous, so there is no setpoint kick) */
     double i_limit_Nm;         /* clamp of the integral term's torque */
     antiwindup_kind antiwindup;
     double kaw_1_s;            /* back-calculation tracking gain [1/s] (Astrom: ~ ki/kp .. 1/Td) */
@@ -57,6 +58,7 @@ typedef struct {
     char   bus_url[ARMCTL_URL_LEN];
     uint32_t feedback_timeout_us;         /* realtime clock: wait this long for replies */
     uint32_t free_feedback_timeout_ms;    /* free clock: a tick waits up to this for replies */
+    uint32_t max_missed_ticks;            /* consecutive ticks without a joint's reply before fault */
 
     uint32_t rate_hz;                     /* base tick */
     int    rt_priority;                   /* SCHED_FIFO priority, 1..99; 0 = do not ask */
@@ -82,6 +84,10 @@ typedef struct {
 /* Loads and validates path into *out. Returns 0, or -1 with err holding
  * "<file>:<line>: <field>: <what is wrong>" (as far as the position is known). */
 int config_load(const char *path, armctl_config *out, char *err, size_t errlen);
+
+/* True when an LCM URL keeps its traffic on this host: memq:// and file://, or udpm:// with
+ * the parameter ttl=0 exactly (ttl=05, ttl=1 or no ttl are refused). */
+bool lcm_url_is_local(const char *url);
 
 /* Index of the joint whose drive replies on (reply_id, drive byte), or -1. */
 int config_joint_by_reply(const armctl_config *c, uint32_t reply_id, uint8_t drive_id);

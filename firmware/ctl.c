@@ -1,6 +1,7 @@
 /* The controller tick and loop (DESIGN.md "One tick"). */
 #include "ctl.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -73,7 +74,10 @@ int ctl_init(ctl *c, const armctl_config *cfg, bus *b, const char *law, const ch
 /* One received frame: decode and file it under its joint, or count and drop it. */
 static void take_frame(ctl *c, const bus_frame *f)
 {
-    if (f->len < 1) { c->bad_frames++; emit(c, EV_BAD_FRAME, (int32_t)f->id, f->len, 0); return; }
+    if (f->len < 1) {
+        if (c->bad_frames++ % 1000 == 0) emit(c, EV_BAD_FRAME, (int32_t)f->id, f->len, 0);
+        return;
+    }
     const int j = config_joint_by_reply(c->cfg, f->id, f->data[0]);
     if (j < 0) { c->foreign_frames++; return; }
     mit_reply r;
@@ -100,7 +104,8 @@ static void collect(ctl *c, uint64_t deadline_ns)
     bus_frame f;
     while (!all_fresh(c)) {
         const int r = bus_recv(c->bus, &f, deadline_ns);
-        if (r <= 0) break;
+        if (r < 0) { c->recv_errno = errno ? errno : EIO; break; }
+        if (r == 0) break;
         take_frame(c, &f);
     }
     /* frames already queued (late duplicates, foreign IDs) are drained without waiting */
@@ -166,9 +171,16 @@ static void do_enable(ctl *c)
             times[w] = cfg->waypoints[w].t_s;
             memcpy(q[w], cfg->waypoints[w].q_rad, sizeof q[w]);
         }
-        traj_plan_waypoints(&c->tr, c->n, c->q_rad, cfg->traj_start_delay_s, cfg->n_waypoints, times,
+        /* the lead-in from wherever the arm is: at least start_delay_s, longer when a joint is
+         * far away, so its peak 1.875 |dq| / T stays within half the drive's velocity range */
+        double lead = cfg->traj_start_delay_s;
+        for (size_t j = 0; j < c->n; j++) {
+            const double need = 1.875 * fabs(q[0][j] - c->q_rad[j]) / (0.5 * cfg->joints[j].drive.range.v_max_rad_s);
+            if (need > lead) lead = need;
+        }
+        traj_plan_waypoints(&c->tr, c->n, c->q_rad, lead, cfg->n_waypoints, times,
                             (const double (*)[ARMCTL_MAX_JOINTS])q);
-        c->traj_t0_s = now_s(c) + cfg->traj_start_delay_s;
+        c->traj_t0_s = now_s(c) + lead;
         c->waypoints_done = true;
     } else {
         traj_hold(&c->tr, c->n, c->q_rad);
@@ -230,6 +242,11 @@ int ctl_post_command(ctl *c, const ctl_cmd_rec *cmd, const char **why)
             }
         }
     }
+    if (cmd->kind == CMD_ESTOP) {             /* never queued behind anything: a flag */
+        atomic_store(&c->estop_req, true);
+        (void)spsc_push(&c->cmds, cmd);       /* for the accepted event, when there is room */
+        return 0;
+    }
     if (!spsc_push(&c->cmds, cmd)) { *why = "command mailbox full"; return -1; }
     return 0;
 }
@@ -242,6 +259,7 @@ void ctl_tick(ctl *c, uint64_t t_sched_ns, uint64_t t_wake_ns)
 
     /* 1. this cycle's feedback, by a deadline */
     const uint64_t t0 = bus_now_ns();
+    c->recv_errno = 0;
     const uint64_t deadline = c->clock == CLOCK_MODE_FREE
         ? t0 + (uint64_t)cfg->free_feedback_timeout_ms * 1000000ull
         : t_wake_ns + (uint64_t)cfg->feedback_timeout_us * 1000ull;
@@ -249,6 +267,7 @@ void ctl_tick(ctl *c, uint64_t t_sched_ns, uint64_t t_wake_ns)
     const uint64_t t_fb = bus_now_ns();
     c->last_wait_ns = t_fb - t0;
     c->win.wait_sum_us += (double)c->last_wait_ns * 1e-3;
+    if ((double)c->last_wait_ns * 1e-3 > c->win.wait_max_us) c->win.wait_max_us = (double)c->last_wait_ns * 1e-3;
 
     for (size_t j = 0; j < c->n; j++) {
         if (c->fresh[j]) {
@@ -260,13 +279,33 @@ void ctl_tick(ctl *c, uint64_t t_sched_ns, uint64_t t_wake_ns)
         }
     }
 
-    /* 2. velocity estimate (a missed reply repeats the last position: the estimate decays) */
-    for (size_t j = 0; j < c->n; j++)
-        c->qd_est_rad_s[j] = c->est->step(&c->estc, &c->est_st[j], c->q_rad[j], c->v_drive_rad_s[j], c->dt_s);
+    /* 2. velocity estimate. A missed reply holds the estimate; the next fresh position is
+     * differenced over the ticks it took (no spike of 2 dq / T after a miss) */
+    for (size_t j = 0; j < c->n; j++) {
+        if (c->fresh[j])
+            c->qd_est_rad_s[j] = c->est->step(&c->estc, &c->est_st[j], c->q_rad[j], c->v_drive_rad_s[j],
+                                              c->dt_s * (double)(1 + c->held_ticks[j]));
+        c->held_ticks[j] = c->fresh[j] ? 0 : c->held_ticks[j] + 1;
+    }
 
-    /* 3. commands from the telemetry thread */
+    /* 3. checks: lost feedback and a failing bus turn the torque off; then commands */
+    if (atomic_load(&c->state) == CTL_ENABLED) {
+        for (size_t j = 0; j < c->n; j++) {
+            if (c->miss_run[j] > (int64_t)cfg->max_missed_ticks) {
+                emit(c, EV_FEEDBACK_LOST, (int32_t)j, (int32_t)c->miss_run[j], 0);
+                set_state(c, CTL_FAULT);
+                break;
+            }
+        }
+        if (c->recv_errno != 0) {
+            emit(c, EV_BUS_ERROR, c->recv_errno, 0, 0);
+            set_state(c, CTL_FAULT);
+        }
+    }
     if (tick == 0 && c->auto_enable && atomic_load(&c->state) == CTL_CONFIGURED) do_enable(c);
     handle_commands(c);
+    /* an e-stop wins over whatever else arrived this tick, even when the mailbox was full */
+    if (atomic_exchange(&c->estop_req, false)) set_state(c, CTL_ESTOPPED);
 
     /* 4. trajectory and law */
     ctl_sample s;
@@ -338,6 +377,8 @@ static void close_window(ctl *c, uint64_t now_ns)
     c->win.frames_filtered = (int64_t)bs->rx_filtered + c->foreign_frames;
     c->win.frames_malformed = (int64_t)bs->rx_malformed + c->bad_frames;
     c->win.kernel_drops = (int64_t)bs->kernel_drops;
+    c->win.error_frames = (int64_t)bs->rx_error_frames;
+    c->win.tx_errors = (int64_t)bs->tx_errors;
     c->win.samples_dropped = c->samples_dropped;
     (void)spsc_push(&c->stats, &c->win);
     memset(&c->win, 0, sizeof c->win);
@@ -405,14 +446,25 @@ int64_t ctl_run(ctl *c, int64_t max_ticks)
     return n;
 }
 
-void ctl_shutdown(ctl *c)
+int ctl_shutdown(ctl *c, char *err, size_t errlen)
 {
+    /* zero torque first, then motor mode off, until every drive has answered its EXIT (a drive
+     * answers every frame): up to 3 rounds of 30 ms */
     const mit_cmd zero = { 0 };
     for (size_t j = 0; j < c->n; j++) send_cmd(c, j, &zero);
-    for (size_t j = 0; j < c->n; j++) send_special(c, j, MIT_SPECIAL_EXIT);
-    /* the drives answer EXIT; read what comes so the counters are complete */
     bus_frame f;
-    const uint64_t until = bus_now_ns() + 50000000ull;
-    while (bus_recv(c->bus, &f, until) == 1) take_frame(c, &f);
+    while (bus_recv(c->bus, &f, 0) == 1) { }               /* replies to earlier commands */
+    for (size_t j = 0; j < c->n; j++) c->fresh[j] = false;
+    for (int round = 0; round < 3 && !all_fresh(c); round++) {
+        for (size_t j = 0; j < c->n; j++) if (!c->fresh[j]) send_special(c, j, MIT_SPECIAL_EXIT);
+        const uint64_t until = bus_now_ns() + 30000000ull;
+        while (!all_fresh(c) && bus_recv(c->bus, &f, until) == 1) take_frame(c, &f);
+    }
     set_state(c, CTL_STOPPED);
+    if (all_fresh(c)) return 0;
+    size_t len = (size_t)snprintf(err, errlen, "motor mode EXIT not confirmed by:");
+    for (size_t j = 0; j < c->n && len < errlen; j++)
+        if (!c->fresh[j]) len += (size_t)snprintf(err + len, errlen - len, " %s (CAN ID 0x%03x)", c->cfg->joints[j].name,
+                                                  c->cfg->joints[j].drive.can_id);
+    return -1;
 }

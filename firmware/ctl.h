@@ -49,9 +49,10 @@ typedef struct {                        /* one statistics window, RT -> telemetr
     int64_t  period_n;
     double   lat_sum_us, lat_max_us;
     double   comp_sum_us, comp_max_us;
-    double   wait_sum_us;
+    double   wait_sum_us, wait_max_us;
     int64_t  overruns, missed_feedback;
     int64_t  frames_rx, frames_tx, frames_filtered, frames_malformed, kernel_drops;
+    int64_t  error_frames, tx_errors;
     int64_t  hist[CTL_HIST_BINS];
     int64_t  samples_dropped;
 } ctl_stats_rec;
@@ -65,6 +66,8 @@ typedef enum {
     EV_BAD_FRAME,          /* a: CAN ID, b: length (first one, then every 1000th) */
     EV_NONFINITE_TORQUE,   /* a: joint: the law produced NaN/inf; torque off */
     EV_OVERRUN,            /* a: late by [us] (first, then every 1000th) */
+    EV_FEEDBACK_LOST,      /* a: joint, b: ticks without a reply: torque off (fault) */
+    EV_BUS_ERROR,          /* a: errno of a failed receive: torque off (fault) */
 } ctl_event_code;
 
 typedef enum { CMDR_NOT_ENABLED = 1, CMDR_BAD_GOAL, CMDR_ESTOPPED } ctl_cmd_refusal;
@@ -112,13 +115,16 @@ typedef struct ctl {
     _Atomic int32_t goal_seq;
     atomic_bool stop;                   /* set by main: finish the tick, shut down */
     atomic_bool running;
+    atomic_bool estop_req;              /* set by ctl_post_command: honoured before the next law step */
 
     /* feedback of this tick */
     double q_rad[ARMCTL_MAX_JOINTS], v_drive_rad_s[ARMCTL_MAX_JOINTS], tau_meas_Nm[ARMCTL_MAX_JOINTS];
     bool   fresh[ARMCTL_MAX_JOINTS];
     bool   ever[ARMCTL_MAX_JOINTS];     /* any reply at all since connect */
-    int64_t miss_run[ARMCTL_MAX_JOINTS];
+    int64_t miss_run[ARMCTL_MAX_JOINTS];  /* consecutive ticks without a reply */
+    int recv_errno;                     /* last hard receive error of this tick, 0 if none */
     double qd_est_rad_s[ARMCTL_MAX_JOINTS];
+    int64_t held_ticks[ARMCTL_MAX_JOINTS];  /* ticks since the joint's last fresh reply */
     double tau_cmd_Nm[ARMCTL_MAX_JOINTS];
 
     /* totals */
@@ -146,8 +152,9 @@ void ctl_tick(ctl *c, uint64_t t_sched_ns, uint64_t t_wake_ns);
 /* The loop: sleeps (realtime clock) or not (free), ticks, measures; until stop or max_ticks
  * (0: no limit). Returns the number of ticks run. */
 int64_t ctl_run(ctl *c, int64_t max_ticks);
-/* Zero torque to every drive, then motor mode off. */
-void ctl_shutdown(ctl *c);
+/* Zero torque to every drive, then motor mode off until each drive has confirmed it.
+ * 0, or -1 with err naming the drives that did not answer. */
+int  ctl_shutdown(ctl *c, char *err, size_t errlen);
 
 /* Telemetry side: commands go in through here (validated first). 0, or -1 with why. */
 int  ctl_post_command(ctl *c, const ctl_cmd_rec *cmd, const char **why);

@@ -68,9 +68,15 @@ static int parse(int argc, char **argv, options *o)
             const double x = strtod(v, &end);
             if (*end != '\0' || errno || !(x > 0.0)) { fprintf(stderr, "armctl: %s '%s' is not a positive number\n", a, v); return -1; }
             if (strcmp(a, "--duration") == 0) o->duration_s = x;
-            else if (strcmp(a, "--duration-ticks") == 0) o->duration_ticks = (long long)x;
+            else if (strcmp(a, "--duration-ticks") == 0) {
+                if (x != (double)(long long)x) { fprintf(stderr, "armctl: --duration-ticks '%s' is not a whole number\n", v); return -1; }
+                o->duration_ticks = (long long)x;
+            }
             else if (strcmp(a, "--free-max-rate-hz") == 0) o->free_max_rate_hz = x;
-            else o->connect_timeout_ms = (unsigned)x;
+            else {
+                if (x > 600000.0) { fprintf(stderr, "armctl: --connect-timeout-ms %s: at most 600000\n", v); return -1; }
+                o->connect_timeout_ms = (unsigned)x;
+            }
             i++;
             continue;
         }
@@ -115,7 +121,7 @@ int main(int argc, char **argv)
         else if (strcmp(o.clock, "realtime") == 0) clock = CLOCK_MODE_REALTIME;
         else { fprintf(stderr, "armctl: --clock '%s': expected realtime or free\n", o.clock); return 2; }
     }
-    if (o.lcm && strncmp(o.lcm, "udpm://", 7) == 0 && !strstr(o.lcm, "ttl=0")) {
+    if (o.lcm && !lcm_url_is_local(o.lcm)) {
         fprintf(stderr, "armctl: --lcm '%s': must set ttl=0 so telemetry stays on this host\n", o.lcm);
         return 2;
     }
@@ -144,14 +150,18 @@ int main(int argc, char **argv)
     sigemptyset(&sigs);
     sigaddset(&sigs, SIGINT);
     sigaddset(&sigs, SIGTERM);
+    sigaddset(&sigs, SIGHUP);     /* a closed terminal or ssh session: stop cleanly too */
+    sigaddset(&sigs, SIGQUIT);
     pthread_sigmask(SIG_BLOCK, &sigs, NULL);
 
     if (ctl_connect(&g_ctl, o.connect_timeout_ms, err, sizeof err) != 0) {
         fprintf(stderr, "armctl: %s\n", err);
+        char e2[256];
+        (void)ctl_shutdown(&g_ctl, e2, sizeof e2);   /* drives that did answer leave motor mode */
         return 3;
     }
     telem *t = telem_start(&g_ctl, o.lcm, err, sizeof err);
-    if (!t) { fprintf(stderr, "armctl: %s\n", err); ctl_shutdown(&g_ctl); return 3; }
+    if (!t) { fprintf(stderr, "armctl: %s\n", err); (void)ctl_shutdown(&g_ctl, err, sizeof err); return 3; }
 
     if (!o.no_rt) {
         const int r = rt_lock_memory();
@@ -160,7 +170,10 @@ int main(int argc, char **argv)
     }
     rt_args ra = { &g_ctl, 0, g_cfg.cpu, 0, 0 };
     if (o.duration_ticks > 0) ra.max_ticks = o.duration_ticks;
-    else if (o.duration_s > 0) ra.max_ticks = (int64_t)(o.duration_s * (double)g_cfg.rate_hz + 0.5);
+    else if (o.duration_s > 0) {                 /* at least one tick: 0 would mean "no limit" */
+        ra.max_ticks = (int64_t)(o.duration_s * (double)g_cfg.rate_hz + 0.5);
+        if (ra.max_ticks < 1) ra.max_ticks = 1;
+    }
 
     pthread_attr_t attr;
     pthread_attr_init(&attr);
@@ -182,7 +195,12 @@ int main(int argc, char **argv)
         pr = pthread_create(&th, &attr, rt_main, &ra);
     }
     pthread_attr_destroy(&attr);
-    if (pr != 0) { fprintf(stderr, "armctl: RT thread did not start: %s\n", strerror(pr)); return 3; }
+    if (pr != 0) {
+        fprintf(stderr, "armctl: RT thread did not start: %s\n", strerror(pr));
+        (void)ctl_shutdown(&g_ctl, err, sizeof err);
+        telem_stop(t);
+        return 3;
+    }
 
     int sig = 0;
     const struct timespec poll_ts = { 0, 50000000 };
@@ -195,7 +213,11 @@ int main(int argc, char **argv)
     atomic_store(&g_ctl.stop, true);
     pthread_join(th, NULL);
     if (ra.pin_err) fprintf(stderr, "armctl: warning: pinning to CPU %d failed: %s\n", g_cfg.cpu, strerror(-ra.pin_err));
-    ctl_shutdown(&g_ctl);
+    int rc = 0;
+    if (ctl_shutdown(&g_ctl, err, sizeof err) != 0) {
+        fprintf(stderr, "armctl: warning: %s: check those drives are torque-free\n", err);
+        rc = 4;
+    }
     telem_stop(t);
     const bus_stats *bs = bus_get_stats(b);
     fprintf(stderr, "armctl: robot=%s law=%s bus=%s clock=%s ticks=%lld overruns=%lld missed_feedback=%lld "
@@ -205,8 +227,9 @@ int main(int argc, char **argv)
             (unsigned long long)bs->rx_frames, (unsigned long long)bs->tx_frames,
             (unsigned long long)(bs->rx_filtered + (uint64_t)g_ctl.foreign_frames),
             (unsigned long long)(bs->rx_malformed + (uint64_t)g_ctl.bad_frames),
-            sig ? (sig == SIGINT ? "SIGINT" : "SIGTERM") : "duration");
+            sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : sig == SIGHUP ? "SIGHUP" :
+            sig == SIGQUIT ? "SIGQUIT" : "duration");
     bus_close(b);
     model_free(mdl);
-    return 0;
+    return rc;
 }

@@ -28,7 +28,7 @@ void pid_update(const joint_pid_cfg *c, pid_state *s, double err_rad, double v_N
         const bool saturated = u_Nm != v_Nm;
         /* integrate when it would pull the output back towards the admissible range */
         if (!saturated || (di * v_Nm < 0.0)) s->integ_Nm += di;
-    } else {
+    } else if (c->ki_Nm_rad_s > 0.0) {      /* no integral action: nothing to wind up */
         s->integ_Nm += di + c->kaw_1_s * dt_s * (u_Nm - v_Nm);
     }
     if (!isfinite(s->integ_Nm)) s->integ_Nm = 0.0;

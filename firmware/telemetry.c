@@ -121,7 +121,8 @@ static void publish_stats(telem *t, const ctl_stats_rec *w)
         .period_max_us = w->period_max_us,
         .wake_latency_mean_us = w->lat_sum_us / nt, .wake_latency_max_us = w->lat_max_us,
         .compute_mean_us = w->comp_sum_us / nt, .compute_max_us = w->comp_max_us,
-        .feedback_wait_mean_us = w->wait_sum_us / nt,
+        .feedback_wait_mean_us = w->wait_sum_us / nt, .feedback_wait_max_us = w->wait_max_us,
+        .error_frames = w->error_frames, .tx_errors = w->tx_errors,
         .overruns = w->overruns, .missed_feedback = w->missed_feedback,
         .frames_rx = w->frames_rx, .frames_tx = w->frames_tx, .frames_filtered = w->frames_filtered,
         .frames_malformed = w->frames_malformed, .kernel_drops = w->kernel_drops,
@@ -165,6 +166,16 @@ static void format_event(const telem *t, const ctl_event_rec *e, char *text, siz
         snprintf(text, n, "joint %s: the law produced a non-finite torque; torque off (fault)",
                  (size_t)e->a < c->n ? c->cfg->joints[e->a].name : "?");
         break;
+    case EV_FEEDBACK_LOST:
+        *sev = ARMCTL_EVENT_T_SEV_ERROR;
+        snprintf(text, n, "joint %s: no reply for %d ticks (bus.max_missed_ticks %u): torque off (fault); "
+                 "check the drive and the bus, then armctl-cmd enable",
+                 (size_t)e->a < c->n ? c->cfg->joints[e->a].name : "?", e->b, c->cfg->max_missed_ticks);
+        break;
+    case EV_BUS_ERROR:
+        *sev = ARMCTL_EVENT_T_SEV_ERROR;
+        snprintf(text, n, "bus '%s': receive failed (%s): torque off (fault)", bus_url(c->bus), strerror(e->a));
+        break;
     case EV_OVERRUN:
         *sev = ARMCTL_EVENT_T_SEV_WARN;
         snprintf(text, n, "overrun: the tick ended %d us into the next period", e->a);
@@ -202,7 +213,9 @@ static void drain(telem *t)
         char text[200];
         int8_t sev;
         format_event(t, &e, text, sizeof text, &sev);
-        publish_event(t, sev, e.code == EV_STATE ? "loop" : (e.code <= EV_CMD_REFUSED ? "command" : "bus"), e.tick, e.t_mono_ns, text);
+        const char *src = e.code == EV_STATE || e.code == EV_OVERRUN || e.code == EV_NONFINITE_TORQUE ? "loop"
+                        : e.code == EV_CMD_ACCEPTED || e.code == EV_CMD_REFUSED ? "command" : "bus";
+        publish_event(t, sev, src, e.tick, e.t_mono_ns, text);
     }
     ctl_stats_rec w;
     while (spsc_pop(&c->stats, &w)) publish_stats(t, &w);

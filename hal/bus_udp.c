@@ -52,6 +52,10 @@ static int udp_recv(struct bus *b, bus_frame *f, uint64_t deadline_ns)
             if (pr < 0 && errno != EINTR) return -1;
             continue;
         }
+        /* only from this host: 127.0.0.0/8, or 0.0.0.0, which a local sender without
+         * IP_MULTICAST_IF (python-can) gets on a loopback-only namespace */
+        const uint32_t sa = ntohl(src.sin_addr.s_addr);
+        if ((sa >> 24) != 127 && sa != 0) { b->stats.rx_filtered++; continue; }
         if (s >= 0 && src.sin_port == g_udp[s].tx_port_be && !b->filter.recv_own) continue;
         const char *why = NULL;
         double ts;
@@ -135,7 +139,7 @@ int bus_udp_open(struct bus *b, const char *spec, char *err, size_t errlen)
         setsockopt(rx, SOL_SOCKET, SO_REUSEPORT, &one, sizeof one) < 0)
         return fail(err, errlen, b->url, "setsockopt(SO_REUSEADDR/SO_REUSEPORT)", rx, -1);
     struct sockaddr_in addr = { .sin_family = AF_INET, .sin_port = htons((uint16_t)port) };
-    addr.sin_addr.s_addr = htonl(INADDR_ANY);
+    addr.sin_addr = ga;           /* the group, not INADDR_ANY: no unicast datagrams from anywhere */
     if (bind(rx, (struct sockaddr *)&addr, sizeof addr) < 0)
         return fail(err, errlen, b->url, "bind", rx, -1);
     struct ip_mreq mreq = { .imr_multiaddr = ga, .imr_interface = lo };

@@ -410,6 +410,10 @@ int main(int argc, char **argv)
 
     if (!lcm_url) lcm_url = getenv("LCM_DEFAULT_URL");
     if (!lcm_url || !*lcm_url) lcm_url = s.cfg.lcm_url[0] ? s.cfg.lcm_url : LCM_URL_DEFAULT;
+    if (!lcm_url_is_local(lcm_url)) {
+        fprintf(stderr, "armsim: LCM '%s' must keep ttl=0 so traffic stays on this host\n", lcm_url);
+        return 2;
+    }
     s.lcm = lcm_create(lcm_url);
     if (!s.lcm) {
         fprintf(stderr, "armsim: LCM '%s': lcm_create failed\n", lcm_url);

@@ -19,6 +19,16 @@ from armctl import event_t, joint_state_t, loop_stats_t, sim_truth_t, status_t
 DEFAULT_URL = os.environ.get("LCM_DEFAULT_URL", "udpm://239.255.76.67:7667?ttl=0")
 
 
+def url_is_local(url):
+    """firmware/config.c lcm_url_is_local: memq://, file://, or udpm:// with ttl=0 exactly."""
+    if url.startswith(("memq://", "file://")):
+        return True
+    if not url.startswith("udpm://") or "?" not in url:
+        return False
+    params = dict(p.split("=", 1) for p in url.split("?", 1)[1].split("&") if "=" in p)
+    return params.get("ttl") == "0"
+
+
 class View:
     def __init__(self):
         self.state = None
@@ -122,6 +132,9 @@ def main():
     ap.add_argument("--duration", type=float, default=0.0, help="stop after S seconds (0: until Ctrl-C)")
     ap.add_argument("--plain", action="store_true", help="plain lines even on a terminal")
     a = ap.parse_args()
+    if not url_is_local(a.lcm):
+        print(f"armctl-top: LCM '{a.lcm}' must keep ttl=0 so traffic stays on this host", file=sys.stderr)
+        return 2
     lc = lcm.LCM(a.lcm)
     v = View()
     lc.subscribe("ARMCTL_STATE", v.on_state)

@@ -13,6 +13,7 @@
 #include <unistd.h>
 
 #include "armctl_command_t.h"
+#include "config.h"
 #include "armctl_event_t.h"
 
 #define DEFAULT_LCM_URL "udpm://239.255.76.67:7667?ttl=0"
@@ -88,6 +89,10 @@ int main(int argc, char **argv)
     }
     if (m.kind == ARMCTL_COMMAND_T_KIND_GOAL && !(duration_s > 0.0)) {
         fprintf(stderr, "armctl-cmd: --duration must be > 0\n");
+        return 2;
+    }
+    if (!lcm_url_is_local(url)) {
+        fprintf(stderr, "armctl-cmd: LCM '%s' must keep ttl=0 (or be memq://, file://)\n", url);
         return 2;
     }
     lcm_t *lcm = lcm_create(url);

@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 DEBS=(build-essential pkg-config libeigen3-dev libbullet-dev libcmocka-dev liblcm-dev liblcm-bin
-      liblcm-java libjchart2d-java libglib2.0-dev liburdfdom-dev libcyaml-dev libmsgpack-dev can-utils
+      liblcm-java libjchart2d-java libglib2.0-dev liburdfdom-dev libcyaml-dev libyaml-dev libmsgpack-dev can-utils
       default-jdk-headless python3-venv iproute2 util-linux rt-tests
       qemu-system-x86 busybox-static cpio liborocos-kdl-dev)
 PY=(lcm numpy python-can msgpack pin==4.1.0 matplotlib)

@@ -1,9 +1,9 @@
 # tools/: armctl-cmd (C) and the Python tools. The Python ones run from the repo with the
 # project's .venv and the generated bindings; build/bin gets a small launcher for each.
 ALL_BINS += $(BIN)/armctl-cmd
-$(BIN)/armctl-cmd: $(call objs,tools/armctl_cmd.c) $(LCM_OBJS)
+$(BIN)/armctl-cmd: $(call objs,tools/armctl_cmd.c) $(LCM_OBJS) $(FW_CONFIG_OBJS) $(HAL_OBJS)
 	@mkdir -p $(@D)
-	$(CC) -pthread -o $@ $^ $(PKG_LIBS) -lm
+	$(CC) -pthread -o $@ $^ $(PKG_LIBS) $(FW_LIBS)
 
 PY_TOOLS := armctl-top armctl-report
 ALL_BINS += $(addprefix $(BIN)/,$(PY_TOOLS)) $(BIN)/armctl-spy

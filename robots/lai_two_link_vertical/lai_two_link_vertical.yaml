@@ -10,6 +10,7 @@ bus:
   url: "udp:239.74.163.2:43113"
   feedback_timeout_us: 600
   free_feedback_timeout_ms: 1000
+  max_missed_ticks: 20                # fault (torque off) after this many ticks without a reply from a joint
 
 loop:
   rate_hz: 1000

@@ -9,6 +9,7 @@ bus:
   url: "udp:239.74.163.2:43113"       # host bus; on a CAN kernel: socketcan:can0 / socketcan:vcan0
   feedback_timeout_us: 600            # realtime clock: replies must arrive within this of the tick
   free_feedback_timeout_ms: 1000      # free clock (lockstep tests): a tick waits this long at most
+  max_missed_ticks: 20                # fault (torque off) after this many ticks without a reply from a joint
 
 loop:
   rate_hz: 1000
