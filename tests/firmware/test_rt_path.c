@@ -19,6 +19,9 @@
 
 #include <cmocka.h>
 #include <lcm/lcm.h>
+/* from <sanitizer/allocator_interface.h> (libasan exports it; Debian's gcc ships no header) */
+int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void *, size_t),
+                                              void (*free_hook)(const volatile void *));
 
 #include "armctl_event_t.h"
 #include "bus.h"
@@ -34,10 +37,13 @@
 
 static _Thread_local bool in_rt;
 
+/* W_HEAP: ASan's allocator hooks, which see every allocation and free of the process (inside
+ * libc, liblcm, anything), not only the direct calls --wrap can redirect */
 enum { W_MALLOC, W_CALLOC, W_REALLOC, W_FREE, W_PRINTF, W_FPRINTF, W_PUTS, W_FPUTS, W_FWRITE, W_MUTEX, W_LCM,
-       W_SENDTO, W_N };
+       W_HEAP, W_SENDTO, W_N };
 static const char *const W_NAME[W_N] = { "malloc", "calloc", "realloc", "free", "printf", "fprintf", "puts",
-                                         "fputs", "fwrite", "pthread_mutex_lock", "lcm_publish", "sendto" };
+                                         "fputs", "fwrite", "pthread_mutex_lock", "lcm_publish",
+                                         "any heap use (ASan hook)", "sendto" };
 static atomic_long g_count[W_N];
 #define COUNT(w) do { if (in_rt) atomic_fetch_add(&g_count[w], 1); } while (0)
 
@@ -97,6 +103,9 @@ ssize_t __wrap_sendto(int fd, const void *b, size_t n, int fl, const struct sock
     COUNT(W_SENDTO);
     return __real_sendto(fd, b, n, fl, a, al);
 }
+
+static void heap_alloc_hook(const volatile void *p, size_t n) { (void)p; (void)n; COUNT(W_HEAP); }
+static void heap_free_hook(const volatile void *p) { (void)p; COUNT(W_HEAP); }
 
 static void reset_counts(void) { for (int i = 0; i < W_N; i++) atomic_store(&g_count[i], 0); }
 
@@ -354,11 +363,59 @@ static void test_tick_does_not_allocate_print_lock_or_publish(void **state)
     if (atomic_load(&g_ctl.goal_seq) != 2) fail_msg("goal_seq %d, expected 2", atomic_load(&g_ctl.goal_seq));
 }
 
+/* ctl_run itself on the realtime clock (the sleep, the timing, the statistics windows, the
+ * overrun events), with the flag set for the whole loop on its own thread, as armctl runs it */
+typedef struct { int64_t ran; } run_args;
+static void *run_main(void *arg)
+{
+    run_args *a = arg;
+    in_rt = true;
+    a->ran = ctl_run(&g_ctl, 500);
+    in_rt = false;
+    return NULL;
+}
+
+static void test_realtime_loop_does_not_allocate_print_lock_or_publish(void **state)
+{
+    (void)state;
+    char err[512];
+    /* Fixture: a fresh controller on the realtime clock, enabled from its first tick */
+    if (ctl_init(&g_ctl, &g_cfg, g_ctl_bus, NULL, NULL, CLOCK_MODE_REALTIME, true, err, sizeof err) != 0)
+        fail_msg("ctl_init: %s", err);
+    if (ctl_connect(&g_ctl, 3000, err, sizeof err) != 0) fail_msg("ctl_connect: %s", err);
+    reset_counts();
+    /* Test: 500 ticks at 1 kHz */
+    run_args a = { 0 };
+    pthread_t th;
+    if (pthread_create(&th, NULL, run_main, &a) != 0) fail_msg("thread");
+    pthread_join(th, NULL);
+    /* Assert */
+    for (int i = 0; i < W_N; i++) {
+        const long n = atomic_load(&g_count[i]);
+        if (i == W_SENDTO) continue;
+        if (n != 0) fail_msg("ctl_run called %s %ld times in %lld realtime ticks", W_NAME[i], n, (long long)a.ran);
+    }
+    ctl_stats_rec w;
+    int windows = 0;
+    while (spsc_pop(&g_ctl.stats, &w)) windows++;
+    printf("realtime: %lld ticks, %ld sends, %d statistics windows, %lld overruns, missed feedback %lld\n",
+           (long long)a.ran, atomic_load(&g_count[W_SENDTO]), windows, (long long)g_ctl.overruns,
+           (long long)g_ctl.missed_feedback);
+    if (a.ran != 500) fail_msg("ctl_run ran %lld ticks, asked 500", (long long)a.ran);
+    if (atomic_load(&g_count[W_SENDTO]) != 500 * (long)g_cfg.n_joints) fail_msg("sends do not match the ticks");
+    if (windows < 4) fail_msg("%d statistics windows in 0.5 s at stats_period_ms %u", windows, g_cfg.stats_period_ms);
+}
+
 int main(void)
 {
+    if (__sanitizer_install_malloc_and_free_hooks(heap_alloc_hook, heap_free_hook) == 0) {
+        fprintf(stderr, "test_rt_path: ASan's allocator hooks did not install\n");
+        return 1;
+    }
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_counters_count),
         cmocka_unit_test(test_tick_does_not_allocate_print_lock_or_publish),
+        cmocka_unit_test(test_realtime_loop_does_not_allocate_print_lock_or_publish),
     };
     return cmocka_run_group_tests(tests, setup, teardown);
 }

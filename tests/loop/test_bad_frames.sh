@@ -49,12 +49,12 @@ if len(common) < 5900 or dq > 1e-12:
 if b["missed_feedback"] != 0:
     fails.append(f"missed_feedback {b['missed_feedback']} under junk")
 # the controller's filter sees foreign IDs (udp has no kernel filter) and unknown drives
-want_filtered = inj["foreign"] + inj["unknown_drive"]
-want_malformed = inj["wrong_len"] + inj["garbage"]
+want_filtered = inj["foreign"] + inj["unknown_drive"] + inj["extended"]
+want_malformed = inj["wrong_len"] + inj["fd"] + inj["garbage"]
 if b["frames_filtered"] != want_filtered:
-    fails.append(f"frames_filtered {b['frames_filtered']}, injected {want_filtered} (foreign + unknown drive)")
+    fails.append(f"frames_filtered {b['frames_filtered']}, injected {want_filtered} (foreign + unknown drive + extended)")
 if b["frames_malformed"] != want_malformed:
-    fails.append(f"frames_malformed {b['frames_malformed']}, injected {want_malformed} (wrong length + garbage)")
+    fails.append(f"frames_malformed {b['frames_malformed']}, injected {want_malformed} (wrong length + FD + garbage)")
 if a["frames_filtered"] or a["frames_malformed"]:
     fails.append("the clean run counted dropped frames")
 print(f"bad-frames: injected {inj}; controller dropped filtered={b['frames_filtered']} malformed={b['frames_malformed']}; "
