@@ -590,6 +590,8 @@ int config_load(const char *path, armctl_config *out, char *err, size_t errlen)
     return rc;
 }
 
+unsigned config_line_of(const char *path, const char *field) { return yaml_line_of(path, field); }
+
 bool lcm_url_is_local(const char *url)
 {
     if (strncmp(url, "memq://", 7) == 0 || strncmp(url, "file://", 7) == 0) return true;

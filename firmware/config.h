@@ -85,6 +85,10 @@ typedef struct {
  * "<file>:<line>: <field>: <what is wrong>" (as far as the position is known). */
 int config_load(const char *path, armctl_config *out, char *err, size_t errlen);
 
+/* Line (1-based) of a field path such as "joints[1].pid.kp" in a YAML file, 0 if not found:
+ * for checks done after loading (a law's own checks) to point at the line. */
+unsigned config_line_of(const char *path, const char *field);
+
 /* True when an LCM URL keeps its traffic on this host: memq:// and file://, or udpm:// with
  * the parameter ttl=0 exactly (ttl=05, ttl=1 or no ttl are refused). */
 bool lcm_url_is_local(const char *url);

@@ -46,14 +46,18 @@ int ctl_init(ctl *c, const armctl_config *cfg, bus *b, const char *law, const ch
     if (c->law == NULL) {
         char known[256] = "";
         for (const law_ops *l = law_table; l->name; l++) { strncat(known, " ", sizeof known - strlen(known) - 1); strncat(known, l->name, sizeof known - strlen(known) - 1); }
-        snprintf(err, errlen, "%s: control.law: unknown law '%s' (known:%s)", cfg->path, ln, known);
+        if (law) snprintf(err, errlen, "--law '%s': unknown law (known:%s)", ln, known);
+        else snprintf(err, errlen, "%s:%u: control.law: unknown law '%s' (known:%s)", cfg->path,
+                      config_line_of(cfg->path, "control.law"), ln, known);
         return -1;
     }
     c->est = estimator_find(en);
     if (c->est == NULL) {
         char known[256] = "";
         for (const estimator_ops *e = estimator_table; e->name; e++) { strncat(known, " ", sizeof known - strlen(known) - 1); strncat(known, e->name, sizeof known - strlen(known) - 1); }
-        snprintf(err, errlen, "%s: control.estimator: unknown estimator '%s' (known:%s)", cfg->path, en, known);
+        if (est) snprintf(err, errlen, "--estimator '%s': unknown estimator (known:%s)", en, known);
+        else snprintf(err, errlen, "%s:%u: control.estimator: unknown estimator '%s' (known:%s)", cfg->path,
+                      config_line_of(cfg->path, "control.estimator"), en, known);
         return -1;
     }
     if (c->law->check(cfg, err, errlen) != 0) return -1;

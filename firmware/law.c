@@ -8,7 +8,9 @@ static int pid_check(const armctl_config *c, char *err, size_t errlen)
 {
     for (size_t j = 0; j < c->n_joints; j++) {
         if (c->joints[j].pid.kp_Nm_rad <= 0.0) {
-            snprintf(err, errlen, "%s: joints[%zu].pid.kp: law 'pid' needs kp > 0", c->path, j);
+            char field[48];
+            snprintf(field, sizeof field, "joints[%zu].pid.kp", j);
+            snprintf(err, errlen, "%s:%u: %s: law 'pid' needs kp > 0", c->path, config_line_of(c->path, field), field);
             return -1;
         }
     }
