@@ -98,12 +98,11 @@ static int parse(int argc, char **argv, options *o)
     return 0;
 }
 
-typedef struct { ctl *c; int64_t max_ticks; int cpu; int64_t ran; int pin_err; } rt_args;
+typedef struct { ctl *c; int64_t max_ticks; int64_t ran; } rt_args;
 
 static void *rt_main(void *arg)
 {
     rt_args *a = arg;
-    if (a->cpu >= 0) a->pin_err = rt_pin_cpu(a->cpu);
     rt_prefault_stack(64 * 1024);
     a->ran = ctl_run(a->c, a->max_ticks);
     return NULL;
@@ -168,7 +167,7 @@ int main(int argc, char **argv)
         if (r != 0) fprintf(stderr, "armctl: warning: mlockall failed (%s): page faults may add latency; "
                             "grant CAP_IPC_LOCK or raise RLIMIT_MEMLOCK (README: Deploying)\n", strerror(-r));
     }
-    rt_args ra = { &g_ctl, 0, g_cfg.cpu, 0, 0 };
+    rt_args ra = { &g_ctl, 0, 0 };
     if (o.duration_ticks > 0) ra.max_ticks = o.duration_ticks;
     else if (o.duration_s > 0) {                 /* at least one tick: 0 would mean "no limit" */
         ra.max_ticks = (int64_t)(o.duration_s * (double)g_cfg.rate_hz + 0.5);
@@ -178,6 +177,12 @@ int main(int argc, char **argv)
     pthread_attr_t attr;
     pthread_attr_init(&attr);
     pthread_attr_setstacksize(&attr, 512 * 1024);
+    if (g_cfg.cpu >= 0) {            /* pinned from its first instruction; refused now, not later */
+        cpu_set_t set;
+        CPU_ZERO(&set);
+        CPU_SET(g_cfg.cpu, &set);
+        pthread_attr_setaffinity_np(&attr, sizeof set, &set);
+    }
     /* the free clock is for tests: ticks back to back at SCHED_FIFO would starve the plant and
      * the logger sharing the CPUs, so it runs at normal priority */
     if (!o.no_rt && g_cfg.rt_priority > 0 && clock == CLOCK_MODE_REALTIME) {
@@ -196,7 +201,8 @@ int main(int argc, char **argv)
     }
     pthread_attr_destroy(&attr);
     if (pr != 0) {
-        fprintf(stderr, "armctl: RT thread did not start: %s\n", strerror(pr));
+        fprintf(stderr, "armctl: RT thread did not start: %s%s\n", strerror(pr),
+                g_cfg.cpu >= 0 ? " (is loop.cpu a CPU of this machine?)" : "");
         (void)ctl_shutdown(&g_ctl, err, sizeof err);
         telem_stop(t);
         return 3;
@@ -212,7 +218,6 @@ int main(int argc, char **argv)
     }
     atomic_store(&g_ctl.stop, true);
     pthread_join(th, NULL);
-    if (ra.pin_err) fprintf(stderr, "armctl: warning: pinning to CPU %d failed: %s\n", g_cfg.cpu, strerror(-ra.pin_err));
     int rc = 0;
     if (ctl_shutdown(&g_ctl, err, sizeof err) != 0) {
         fprintf(stderr, "armctl: warning: %s: check those drives are torque-free\n", err);

@@ -7,7 +7,7 @@
 #   - two runs give the same error to 1e-12 (lockstep is deterministic).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
-ROBOT="${ROBOT:-robots/two_link_planar}"
+ROBOT=robots/two_link_planar      # the bound's model is this arm's closed form (Example 3.2-2)
 CFG="$ROBOT/$(basename "$ROBOT").yaml"
 URDF="$ROBOT/$(basename "$ROBOT").urdf"
 OUT=build/test/closed_loop
