@@ -455,15 +455,20 @@ int ctl_shutdown(ctl *c, char *err, size_t errlen)
     /* zero torque first, then motor mode off, until every drive has answered its EXIT (a drive
      * answers every frame): up to 3 rounds of 30 ms */
     const mit_cmd zero = { 0 };
-    for (size_t j = 0; j < c->n; j++) send_cmd(c, j, &zero);
     bus_frame f;
-    while (bus_recv(c->bus, &f, 0) == 1) { }               /* replies to earlier commands */
+    for (size_t j = 0; j < c->n; j++) c->fresh[j] = false;
+    for (size_t j = 0; j < c->n; j++) send_cmd(c, j, &zero);
+    uint64_t until = bus_now_ns() + 30000000ull;           /* the replies to the zero torque */
+    while (!all_fresh(c) && bus_recv(c->bus, &f, until) == 1) take_frame(c, &f);
     for (size_t j = 0; j < c->n; j++) c->fresh[j] = false;
     for (int round = 0; round < 3 && !all_fresh(c); round++) {
         for (size_t j = 0; j < c->n; j++) if (!c->fresh[j]) send_special(c, j, MIT_SPECIAL_EXIT);
-        const uint64_t until = bus_now_ns() + 30000000ull;
+        until = bus_now_ns() + 30000000ull;
         while (!all_fresh(c) && bus_recv(c->bus, &f, until) == 1) take_frame(c, &f);
     }
+    /* stragglers (answers to a repeated EXIT), so the frame counters match the bus */
+    until = bus_now_ns() + 5000000ull;
+    while (bus_recv(c->bus, &f, until) == 1) take_frame(c, &f);
     set_state(c, CTL_STOPPED);
     if (all_fresh(c)) return 0;
     size_t len = (size_t)snprintf(err, errlen, "motor mode EXIT not confirmed by:");

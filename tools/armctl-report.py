@@ -149,6 +149,7 @@ def main():
                           "frames_tx": stats.frames_tx if stats else None,
                           "frames_filtered": stats.frames_filtered if stats else None,
                           "frames_malformed": stats.frames_malformed if stats else None,
+                          "telemetry_dropped": stats.telemetry_dropped if stats else None,
                           "channels": counts, "rates_hz": rates}))
     for p in problems:
         print(f"{a.prefix}: FAIL: {p}", file=sys.stderr)

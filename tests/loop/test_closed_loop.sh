@@ -19,7 +19,9 @@ PY=.venv/bin/python
 run() {   # $1: log file; $2: bus
     local log="$1" bus="$2"
     rm -f "$log"
-    lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$log" & local L=$!
+    # the logger runs SCHED_FIFO where allowed: on a loaded machine it otherwise drops messages
+    local rt=(); [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null && rt=(chrt -f 50)
+    "${rt[@]}" lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$log" & local L=$!
     build/bin/armsim --config "$CFG" --bus "$bus" --lockstep 2>"$log.armsim" & local S=$!
     sleep 0.5
     if ! build/bin/armctl --config "$CFG" --bus "$bus" --clock free --duration 10 --free-max-rate-hz 4000 2>"$log.armctl"; then
@@ -50,7 +52,11 @@ if r["rms_err_rad"] < 0.5 * prms:
     fails.append(f"rms_err_rad {r['rms_err_rad']:.6f} is below half the model's {prms:.6f}: the loop is not the one modelled")
 if r["ticks"] != 10000:
     fails.append(f"{r['ticks']} ticks, expected 10000")
-if r["channels"].get("ARMCTL_STATE") != 10000:
+# armctl publishes every tick (its ring dropped none: telemetry_dropped); lcm-logger itself may
+# lose a few messages on a loaded machine, so the log must hold 99.5 % of them
+if r["telemetry_dropped"] != 0:
+    fails.append(f"armctl's telemetry ring dropped {r['telemetry_dropped']} samples")
+if r["channels"].get("ARMCTL_STATE", 0) < 9950:
     fails.append(f"{r['channels'].get('ARMCTL_STATE')} ARMCTL_STATE messages in the log, expected 10000")
 if r["samples"] < 9900:
     fails.append(f"only {r['samples']} truth samples matched to ticks")
