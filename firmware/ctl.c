@@ -222,6 +222,13 @@ static void handle_commands(ctl *c)
             traj_point p;
             const double t_now = now_s(c) - c->traj_t0_s;
             traj_eval(&c->tr, t_now, &p);
+            /* from the state the arm is in now (it may be moving): the whole move within the
+             * drive's velocity range, or the goal is refused and the current motion goes on */
+            bool fast = false;
+            for (size_t j = 0; j < c->n; j++)
+                fast = fast || traj_quintic_peak_speed(p.q_rad[j], p.qd_rad_s[j], p.qdd_rad_s2[j], m.q_goal_rad[j],
+                                                       m.duration_s) > c->cfg->joints[j].drive.range.v_max_rad_s;
+            if (fast) { emit(c, EV_CMD_REFUSED, m.kind, m.seq, CMDR_TOO_FAST); break; }
             traj_plan_goal(&c->tr, c->n, t_now, &p, m.q_goal_rad, m.duration_s);
             atomic_store(&c->goal_seq, m.seq);
             emit(c, EV_CMD_ACCEPTED, m.kind, m.seq, 0);

@@ -70,7 +70,7 @@ typedef enum {
     EV_BUS_ERROR,          /* a: errno of a failed receive: torque off (fault) */
 } ctl_event_code;
 
-typedef enum { CMDR_NOT_ENABLED = 1, CMDR_BAD_GOAL, CMDR_ESTOPPED } ctl_cmd_refusal;
+typedef enum { CMDR_NOT_ENABLED = 1, CMDR_BAD_GOAL, CMDR_ESTOPPED, CMDR_TOO_FAST } ctl_cmd_refusal;
 
 typedef struct {
     int32_t  code;

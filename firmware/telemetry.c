@@ -145,7 +145,9 @@ static void format_event(const telem *t, const ctl_event_rec *e, char *text, siz
     case EV_CMD_REFUSED:
         *sev = ARMCTL_EVENT_T_SEV_WARN;
         snprintf(text, n, "command seq=%d %s refused: %s", e->b, cmd_kind_name(e->a),
-                 e->c == CMDR_ESTOPPED ? "e-stopped: enable first" : e->c == CMDR_NOT_ENABLED ? "not enabled" : "bad goal");
+                 e->c == CMDR_ESTOPPED ? "e-stopped: enable first" : e->c == CMDR_NOT_ENABLED ? "not enabled"
+                 : e->c == CMDR_TOO_FAST ? "too fast: from the current motion it would exceed a drive's v_max_rad_s"
+                 : "bad goal");
         break;
     case EV_FEEDBACK_MISSED:
         *sev = ARMCTL_EVENT_T_SEV_WARN;

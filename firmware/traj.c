@@ -1,5 +1,6 @@
 #include "traj.h"
 
+#include <math.h>
 #include <string.h>
 
 /* Quintic with boundary conditions (q0, v0, a0) at 0 and (q1, v1, a1) at T. */
@@ -69,6 +70,19 @@ void traj_plan_goal(traj *t, size_t n_joints, double t0_s, const traj_point *now
         t->q_end_rad[j] = q_goal[j];
     }
     t->t_end_s = t0_s + duration_s;
+}
+
+double traj_quintic_peak_speed(double q0, double v0, double a0, double q1, double T_s)
+{
+    double c[6];
+    quintic(q0, v0, a0, q1, 0.0, 0.0, T_s, c);
+    double peak = 0.0;
+    for (int i = 0; i <= 128; i++) {
+        const double tau = T_s * (double)i / 128.0;
+        const double v = c[1] + tau * (2.0 * c[2] + tau * (3.0 * c[3] + tau * (4.0 * c[4] + tau * 5.0 * c[5])));
+        if (fabs(v) > peak) peak = fabs(v);
+    }
+    return peak;
 }
 
 void traj_eval(const traj *t, double t_s, traj_point *out)

@@ -46,4 +46,8 @@ void traj_plan_goal(traj *t, size_t n_joints, double t0_s, const traj_point *now
 
 void traj_eval(const traj *t, double t_s, traj_point *out);
 
+/* Peak |velocity| of the quintic from (q0, v0, a0) to rest at q1 in T, sampled at 129 points
+ * (within 0.1 % of the true peak for T-scaled quintics). For checking a goal before planning it. */
+double traj_quintic_peak_speed(double q0, double v0, double a0, double q1, double T_s);
+
 #endif

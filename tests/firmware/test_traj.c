@@ -238,9 +238,33 @@ static void test_rest_to_rest_peak_velocity(void **state)
     }
 }
 
+/* traj_quintic_peak_speed: rest-to-rest peaks at 1.875 dq / T (at T/2); from a moving start
+ * the peak is at least the start speed, and it matches a dense evaluation of the plan */
+static void test_quintic_peak_speed(void **state)
+{
+    (void)state;
+    const double rr = traj_quintic_peak_speed(0.2, 0.0, 0.0, 1.4, 2.0);
+    const double want = 1.875 * 1.2 / 2.0;
+    if (fabs(rr - want) > 1e-3 * want) fail_msg("rest-to-rest peak %.6f, expected 1.875 dq/T = %.6f", rr, want);
+    traj tr;
+    traj_point now = { .q_rad = { 0.0 }, .qd_rad_s = { 2.0 }, .qdd_rad_s2 = { -1.0 } };
+    const double goal[1] = { 0.5 };
+    traj_plan_goal(&tr, 1, 0.0, &now, goal, 0.8);
+    double dense = 0.0;
+    for (int i = 0; i <= 8000; i++) {
+        traj_point p;
+        traj_eval(&tr, 0.8 * i / 8000.0, &p);
+        dense = fmax(dense, fabs(p.qd_rad_s[0]));
+    }
+    const double est = traj_quintic_peak_speed(0.0, 2.0, -1.0, 0.5, 0.8);
+    if (!(est >= 2.0 - 1e-12)) fail_msg("peak %.6f below the start speed 2", est);
+    if (fabs(est - dense) > 1e-3 * dense) fail_msg("sampled peak %.6f, dense evaluation %.6f", est, dense);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_quintic_peak_speed),
         cmocka_unit_test(test_quintic_boundary_conditions),
         cmocka_unit_test(test_continuity_at_waypoints),
         cmocka_unit_test(test_hold_after_end),

@@ -26,6 +26,7 @@ build/bin/armctl-cmd enable || fail "enable not accepted"
 sleep 0.3
 build/bin/armctl-cmd goal -1.0,0.5 --duration 1 || fail "goal not accepted"
 build/bin/armctl-cmd goal 9.0,0.5 --duration 1 && fail "a goal outside the joint limits was accepted"
+build/bin/armctl-cmd goal 2.9,-2.9 --duration 0.2 && fail "a goal beyond the drives' velocity range was accepted"
 sleep 2
 kill -STOP $S; sleep 0.3; kill -CONT $S           # the plant stalls for ~300 ticks
 sleep 0.5
@@ -52,7 +53,7 @@ def want(sub):
     if not any(sub in t for t in events):
         fails.append(f"no event containing {sub!r}")
 for s in ["estop accepted", "state enabled -> estopped", "goal refused: e-stopped", "enable accepted",
-          "state estopped -> enabled", "goal accepted", "goal refused: goal outside", "no reply for",
+          "state estopped -> enabled", "goal accepted", "goal refused: goal outside", "refused: goal too fast", "no reply for",
           "state enabled -> fault", "goal refused: not enabled", "state fault -> stopped"]:
     want(s)
 # torque off in every e-stopped or faulted tick; the goal reached before the stall
