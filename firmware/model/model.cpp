@@ -101,10 +101,13 @@ inline Matrix3d axis_rotation(const Vector3d &a, double q)
     return R;
 }
 
-inline void kinematics(const model *m, const double *q, Kin &k)
+/* skip_roots: leave the placement of bodies on the base unset (the mass matrix never uses it:
+ * M does not depend on the joints next to the fixed base) */
+inline void kinematics(const model *m, const double *q, Kin &k, bool skip_roots = false)
 {
     for (int i = 0; i < m->n; ++i) {
         const Body &b = m->b[i];
+        if (skip_roots && b.parent < 0) continue;
         if (b.prismatic) {
             k.R[i] = b.R_tree;
             k.p[i] = b.p_tree + b.R_tree * (b.axis * q[i]);
@@ -741,16 +744,76 @@ void model_coriolis_matrix(const model *m, const double *q, const double *qd, do
 void model_mass_matrix(const model *m, const double *q, double *M)
 {
     /* Composite-rigid-body algorithm (Featherstone Table 6.2): Ic_p += X_i^T Ic_i X_i, then
-     * M_ii = S_i^T Ic_i S_i and M_ij = S_j^T X^T ... Ic_i S_i up the ancestors. */
+     * M_ii = S_i^T Ic_i S_i and M_ij = S_j^T X^T ... Ic_i S_i up the ancestors. One backward
+     * sweep: when body i is reached every child (index > i) has been added into Ic_i, so its
+     * column F = Ic_i S_i is formed and carried up at once (two 3-vectors), then Ic_i is shifted
+     * into the parent. Composite rotational inertias are kept as their six distinct entries
+     * [xx xy xz yy yz zz] and rotated as R I R^T on the upper triangle only. */
     Kin k;
-    kinematics(m, q, k);
+    kinematics(m, q, k, true);   /* no X_i of a root body below: M does not depend on its q */
     const int n = m->n;
-    double mc[NMAX];
-    Vector3d hc[NMAX];
-    Matrix3d Ic[NMAX];
-    for (int i = 0; i < n; ++i) { mc[i] = m->b[i].mass; hc[i] = m->b[i].h; Ic[i] = m->b[i].I_o; }
+    double mc[NMAX], hc[NMAX][3], Ic[NMAX][6];
+    /* entries of joints on different branches of a tree stay zero */
+    for (int i = 0; i < n * n; ++i) M[i] = 0.0;
+    for (int i = 0; i < n; ++i) {
+        const Body &b = m->b[i];
+        mc[i] = b.mass;
+        hc[i][0] = b.h.x(); hc[i][1] = b.h.y(); hc[i][2] = b.h.z();
+        Ic[i][0] = b.I_o(0, 0); Ic[i][1] = b.I_o(0, 1); Ic[i][2] = b.I_o(0, 2);
+        Ic[i][3] = b.I_o(1, 1); Ic[i][4] = b.I_o(1, 2); Ic[i][5] = b.I_o(2, 2);
+    }
+    /* index of entry (r, c) in the six distinct entries */
+    static const int sym[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
     for (int i = n - 1; i >= 0; --i) {
-        const int p = m->b[i].parent;
+        const Body &b = m->b[i];
+        const double mi = mc[i];
+        const Vector3d hi(hc[i][0], hc[i][1], hc[i][2]);
+        const double *I = Ic[i];
+        /* F = Ic_i S_i */
+        Vector3d Fn, Ff;
+        if (b.prismatic) { Fn = hi.cross(b.axis); Ff = mi * b.axis; }
+        else if (b.axis_kind == 3) {
+            const Vector3d &a = b.axis;
+            Fn = Vector3d(I[0] * a.x() + I[1] * a.y() + I[2] * a.z(), I[1] * a.x() + I[3] * a.y() + I[4] * a.z(),
+                          I[2] * a.x() + I[4] * a.y() + I[5] * a.z());
+            Ff = -hi.cross(a);
+        } else {
+            /* axis = sign e_c: I a is a column of I, -h x a = sign (e_c x h) */
+            const int c = b.axis_kind;
+            const double sg = b.axis_sign;
+            Fn = Vector3d(sg * I[sym[0][c]], sg * I[sym[1][c]], sg * I[sym[2][c]]);
+            const int c1 = c == 2 ? 0 : c + 1, c2 = c == 0 ? 2 : c - 1;
+            Ff(c) = 0.0;
+            Ff(c1) = -sg * hi(c2);
+            Ff(c2) = sg * hi(c1);
+        }
+        M[i * n + i] = (b.prismatic ? b.axis.dot(Ff) : b.axis.dot(Fn)) + b.armature;
+        for (int j = i; m->b[j].parent >= 0;) {
+            const Matrix3d &R = k.R[j];
+            const int jp = m->b[j].parent;
+            const Body &bq = m->b[jp];
+            if (bq.parent < 0 && !bq.prismatic && bq.axis_kind != 3) {
+                /* the last step, into a root body with a coordinate axis: only component c of
+                 * n_p = R n + p x (R f) is needed */
+                const int c = bq.axis_kind, c1 = c == 2 ? 0 : c + 1, c2 = c == 0 ? 2 : c - 1;
+                const Vector3d &pj = k.p[j];
+                const double f1 = R.row(c1).dot(Ff), f2 = R.row(c2).dot(Ff);
+                const double v = bq.axis_sign * (R.row(c).dot(Fn) + (pj(c1) * f2 - pj(c2) * f1));
+                M[i * n + jp] = v;
+                M[jp * n + i] = v;
+                break;
+            }
+            const Vector3d fp = R * Ff;
+            const Vector3d np = R * Fn + k.p[j].cross(fp);
+            Ff = fp;
+            Fn = np;
+            j = m->b[j].parent;
+            const Body &bj = m->b[j];
+            const double v = bj.prismatic ? bj.axis.dot(Ff) : bj.axis.dot(Fn);
+            M[i * n + j] = v;
+            M[j * n + i] = v;
+        }
+        const int p = b.parent;
         if (p < 0) continue;
         /* (m, h, I) of body i in the parent frame: h' = R h + m p,
          * I' = R I R^T - [p]x[Rh]x - [Rh]x[p]x - m [p]x^2 (parallel axis, 3.2.27) */
@@ -758,31 +821,38 @@ void model_mass_matrix(const model *m, const double *q, double *M)
          * -[p]x[Rh]x - [Rh]x[p]x - m [p]x^2 = 2 (p.u) 1 - (u p^T + p u^T) */
         const Matrix3d &R = k.R[i];
         const Vector3d &pp = k.p[i];
-        const Vector3d Rh = R * hc[i];
-        const Vector3d u = Rh + (0.5 * mc[i]) * pp;
-        mc[p] += mc[i];
-        hc[p] += Rh + mc[i] * pp;
-        Matrix3d S = R * Ic[i] * R.transpose();
-        S.noalias() -= u * pp.transpose() + pp * u.transpose();
-        S.diagonal().array() += 2.0 * pp.dot(u);
-        Ic[p] += S;
-    }
-    /* entries of joints on different branches of a tree stay zero */
-    for (int i = 0; i < n * n; ++i) M[i] = 0.0;
-    for (int i = 0; i < n; ++i) {
-        const Body &b = m->b[i];
-        Force F;
-        if (b.prismatic) F = Force{hc[i].cross(b.axis), mc[i] * b.axis};
-        else F = Force{Ic[i] * b.axis, -hc[i].cross(b.axis)};
-        M[i * n + i] = joint_force(b, F) + b.armature;
-        int j = i;
-        while (m->b[j].parent >= 0) {
-            F = to_parent(k, j, F);
-            j = m->b[j].parent;
-            const double v = joint_force(m->b[j], F);
-            M[i * n + j] = v;
-            M[j * n + i] = v;
+        const Vector3d Rh = R * hi;
+        const Vector3d u = Rh + (0.5 * mi) * pp;
+        const Body &bp = m->b[p];
+        if (bp.parent < 0 && !bp.prismatic && bp.axis_kind != 3) {
+            /* a root body with a coordinate axis c: of its composite only I_cc enters M */
+            const int c = bp.axis_kind;
+            const double a0 = R(c, 0), a1 = R(c, 1), a2 = R(c, 2);
+            const double t0 = a0 * I[0] + a1 * I[1] + a2 * I[2];
+            const double t1 = a0 * I[1] + a1 * I[3] + a2 * I[4];
+            const double t2 = a0 * I[2] + a1 * I[4] + a2 * I[5];
+            Ic[p][sym[c][c]] += t0 * a0 + t1 * a1 + t2 * a2 - (u(c) * pp(c) + pp(c) * u(c)) + 2.0 * pp.dot(u);
+            continue;
         }
+        const Vector3d dh = Rh + mi * pp;
+        mc[p] += mi;
+        hc[p][0] += dh.x(); hc[p][1] += dh.y(); hc[p][2] += dh.z();
+        /* T = R I (rows of T), then the upper triangle of T R^T */
+        double T[3][3];
+        for (int r = 0; r < 3; ++r) {
+            const double a0 = R(r, 0), a1 = R(r, 1), a2 = R(r, 2);
+            T[r][0] = a0 * I[0] + a1 * I[1] + a2 * I[2];
+            T[r][1] = a0 * I[1] + a1 * I[3] + a2 * I[4];
+            T[r][2] = a0 * I[2] + a1 * I[4] + a2 * I[5];
+        }
+        const double d = 2.0 * pp.dot(u);
+        double *Ip = Ic[p];
+        for (int r = 0; r < 3; ++r)
+            for (int c = r; c < 3; ++c) {
+                double v = T[r][0] * R(c, 0) + T[r][1] * R(c, 1) + T[r][2] * R(c, 2) - (u(r) * pp(c) + pp(r) * u(c));
+                if (r == c) v += d;
+                Ip[sym[r][c]] += v;
+            }
     }
 }
 
