@@ -7,23 +7,20 @@
 # outside it. The demo robot's tight, model-derived bound is test_closed_loop.sh's.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+. tests/loop/lib.sh
 OUT=build/test/all_robots
 mkdir -p "$OUT"
-URL='udpm://239.255.76.67:7667?ttl=0'
 BUS=udp:239.74.163.5:43115
 fails=0
 for dir in robots/*/; do
     r=$(basename "$dir")
     cfg="$dir$r.yaml"
     [ -f "$cfg" ] || { echo "all-robots: $r has no $r.yaml"; fails=$((fails + 1)); continue; }
-    log="$OUT/$r.lcm"; rm -f "$log"
-    lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$log" & L=$!
-    build/bin/armsim --config "$cfg" --lockstep --bus "$BUS" 2>"$log.armsim" & S=$!
-    sleep 0.5
+    log="$OUT/$r.lcm"
+    plant_start "$log" "$cfg" "$BUS" --lockstep
     rc=0
     build/bin/armctl --config "$cfg" --bus "$BUS" --clock free --duration 10 --free-max-rate-hz 4000 2>"$log.armctl" || rc=$?
-    sleep 1
-    kill -INT $S $L 2>/dev/null; wait $S $L 2>/dev/null || true
+    plant_stop
     if [ $rc -ne 0 ]; then
         echo "all-robots: FAIL: $r: armctl exit $rc"; cat "$log.armctl" "$log.armsim"; fails=$((fails + 1)); continue
     fi

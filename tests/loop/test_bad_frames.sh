@@ -6,25 +6,21 @@
 # and counters that account for every injected frame.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+. tests/loop/lib.sh
 CFG=robots/two_link_planar/two_link_planar.yaml
 OUT=build/test/bad_frames
 mkdir -p "$OUT"
-URL='udpm://239.255.76.67:7667?ttl=0'
 export PYTHONPATH="$PWD/build/gen/python"
 PY=.venv/bin/python
 GROUP=239.74.163.7; PORT=43117; BUS="udp:$GROUP:$PORT"
 
 run() {   # $1 log, $2 inject seconds (0: none)
-    rm -f "$1"
-    lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$1" & local L=$!
-    build/bin/armsim --config "$CFG" --bus "$BUS" --lockstep 2>"$1.armsim" & local S=$!
-    sleep 0.5
+    plant_start "$1" "$CFG" "$BUS" --lockstep
     local J=""
     if [ "$2" != 0 ]; then $PY tests/loop/inject_junk.py "$GROUP" "$PORT" "$2" >"$1.inject" & J=$!; fi
     build/bin/armctl --config "$CFG" --bus "$BUS" --clock free --duration 6 --free-max-rate-hz 1000 2>"$1.armctl"
     [ -n "$J" ] && wait "$J"
-    sleep 1
-    kill -INT $S $L; wait $S $L || true
+    plant_stop
     cat "$1.armctl"
 }
 run "$OUT/clean.lcm" 0

@@ -7,30 +7,23 @@
 #   - two runs give the same error to 1e-12 (lockstep is deterministic).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+. tests/loop/lib.sh
 ROBOT=robots/two_link_planar      # the bound's model is this arm's closed form (Example 3.2-2)
 CFG="$ROBOT/$(basename "$ROBOT").yaml"
 URDF="$ROBOT/$(basename "$ROBOT").urdf"
 OUT=build/test/closed_loop
 mkdir -p "$OUT"
-URL='udpm://239.255.76.67:7667?ttl=0'
 export PYTHONPATH="$PWD/build/gen/python"
 PY=.venv/bin/python
 
 run() {   # $1: log file; $2: bus
     local log="$1" bus="$2"
-    rm -f "$log"
-    # the logger runs SCHED_FIFO where allowed: on a loaded machine it otherwise drops messages
-    local rt=(); [ "$(id -u)" -eq 0 ] && command -v chrt >/dev/null && rt=(chrt -f 50)
-    "${rt[@]}" lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$log" & local L=$!
-    build/bin/armsim --config "$CFG" --bus "$bus" --lockstep 2>"$log.armsim" & local S=$!
-    sleep 0.5
+    plant_start "$log" "$CFG" "$bus" --lockstep
     if ! build/bin/armctl --config "$CFG" --bus "$bus" --clock free --duration 10 --free-max-rate-hz 4000 2>"$log.armctl"; then
-        echo "armctl failed:"; cat "$log.armctl"; kill $S $L; return 1
+        echo "armctl failed:"; cat "$log.armctl"; plant_stop; return 1
     fi
     cat "$log.armctl"
-    sleep 1                                  # let the logger drain
-    kill -INT $S; wait $S || true
-    kill -INT $L; wait $L || true
+    plant_stop
     cat "$log.armsim"
 }
 

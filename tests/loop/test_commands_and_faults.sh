@@ -6,17 +6,16 @@
 # Checked from armctl-cmd's exit codes, armctl's summary line and the LCM log.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
+. tests/loop/lib.sh
 CFG=robots/two_link_planar/two_link_planar.yaml
 OUT=build/test/commands; mkdir -p "$OUT"
-URL='udpm://239.255.76.67:7667?ttl=0'
 BUS=udp:239.74.163.8:43118
 export PYTHONPATH="$PWD/build/gen/python"
-log="$OUT/run.lcm"; rm -f "$log"
+log="$OUT/run.lcm"
 fail() { echo "commands: FAIL: $*"; exit 1; }
 
-lcm-logger --quiet --force --lcm-url="$URL&recv_buf_size=4194304" "$log" & L=$!
-build/bin/armsim --config "$CFG" --bus "$BUS" 2>"$OUT/armsim.log" & S=$!
-sleep 0.5
+plant_start "$log" "$CFG" "$BUS"             # free-running: its own 1 kHz clock
+S=$PLANT_PID
 build/bin/armctl --config "$CFG" --bus "$BUS" --duration 30 2>"$OUT/armctl.log" & C=$!
 sleep 1.5
 build/bin/armctl-cmd estop || fail "estop not accepted"
@@ -33,7 +32,7 @@ sleep 0.5
 build/bin/armctl-cmd goal -1.2,0.4 --duration 1 && fail "a goal in fault was accepted"
 kill -HUP $C
 rc=0; wait $C || rc=$?
-sleep 0.5; kill -INT $S $L; wait $S $L 2>/dev/null || true
+plant_stop
 cat "$OUT/armctl.log"
 [ $rc -eq 0 ] || fail "armctl exit $rc after SIGHUP"
 grep -q 'stop=SIGHUP' "$OUT/armctl.log" || fail "no clean SIGHUP stop in the summary"
