@@ -103,6 +103,8 @@ typedef struct { ctl *c; int64_t max_ticks; int64_t ran; } rt_args;
 static void *rt_main(void *arg)
 {
     rt_args *a = arg;
+    /* a tick needs well under 16 KiB of stack (its largest locals: the waypoint arrays of
+     * do_enable, 3 KiB, and one ctl_sample, 1 KiB); 64 KiB prefaulted leaves room for libc */
     rt_prefault_stack(64 * 1024);
     a->ran = ctl_run(a->c, a->max_ticks);
     return NULL;

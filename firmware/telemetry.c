@@ -230,6 +230,8 @@ static void *telem_main(void *arg)
     const int fd = lcm_get_fileno(t->lcm);
     while (!atomic_load(&t->quit)) {
         struct pollfd p = { .fd = fd, .events = POLLIN };
+        /* 2 ms: commands reach the RT mailbox within 2 ticks at 1 kHz, and the sample ring
+         * (4096) is drained long before it fills */
         if (poll(&p, 1, 2) > 0) lcm_handle(t->lcm);
         drain(t);
     }
